@@ -38,6 +38,56 @@ def test_rig_mass_obeys_newton(srs):
     assert np.abs(x - q).max() < 1e-3 * np.ptp(q)
 
 
+def _cdp_time_constant(b):
+    """τ = P_s / (2 C_m K_c Φ_n) of eq. 3.36, C_m at mid-stroke, K_c = 0.5."""
+    c_m = b.bulk_modulus_pa / (b.piston_area_m2 * b.half_stroke_m + b.dead_volume_1_m3)
+    return b.supply_pressure_pa / (2 * c_m * 0.5 * b.flow_nominal_m3_s)
+
+
+@pytest.fixture(scope="module")
+def f1_errors(exact_valve, belief):
+    """F1 (§2.4.3): the Chapter 2 rig — the main spool's edges with their design laps, spool
+    at the command, P_L measured exactly, INDI in its theoretical form (K_p = 120) against
+    CdP (K_c = 0.5) — tracking error between the steps (5 τ of the slower loop, CdP's, left
+    out after each), with the believed Φ_n nominal and +10 %."""
+    from hydrohex.simulation.rig import normalised_force_error_rms
+
+    settle = 5 * _cdp_time_constant(belief)
+
+    def error(ctrl, factor):
+        ds = simulate_rig(exact_valve, ctrl, valve="ideal", indi=THEORETICAL, duration_s=2.0,
+                          belief=belief.scaled(flow_nominal_m3_s=factor))
+        return normalised_force_error_rms(ds, settle_s=settle)
+
+    return {(c, k): error(c, k) for c in ("indi", "cdp") for k in (1.0, 1.1)}
+
+
+def test_f1_indi_tracks_better_than_cdp_and_is_insensitive_to_the_valve_flow(f1_errors):
+    """Measured: INDI 0.00098 → 0.00108, CdP 0.0035 → 0.039 with Φ_n +10 %. CdP's
+    K_v = A_p/Φ̂_n then leaves 9 % of the load flow A_p q̇ uncompensated. All that is left
+    of INDI's error between the steps is the residual δ/K_p of the moving load, whose gain
+    is α = Ĝ/G (eq. 4.18): it grows by the mismatch itself, 10 %, and no more."""
+    e = f1_errors
+    assert e["cdp", 1.0] > 3 * e["indi", 1.0]
+    assert e["cdp", 1.1] > 10 * e["cdp", 1.0]
+    assert e["indi", 1.1] / e["indi", 1.0] == pytest.approx(1.1, rel=0.02)
+    assert e["indi", 1.1] < 0.05 * e["cdp", 1.1]
+
+
+def test_f1_step_transients_are_the_same_first_order_response_for_both(exact_valve, belief):
+    """Over the whole run the square wave's steps dominate both errors alike, each a
+    first-order 0.3 e^(−t/τ) every 0.25 s: RMS ≈ 0.3 √(τ / 0.5 s), τ = 1/K_p for INDI and
+    that of eq. 3.36 for CdP."""
+    from hydrohex.simulation.rig import normalised_force_error_rms
+
+    for ctrl, tau in (("indi", 1 / 120.0), ("cdp", _cdp_time_constant(belief))):
+        ds = simulate_rig(exact_valve, ctrl, valve="ideal", indi=THEORETICAL, duration_s=2.0)
+        assert normalised_force_error_rms(ds) == pytest.approx(0.3 * np.sqrt(tau / 0.5),
+                                                               rel=0.1)
+    with pytest.raises(ValueError, match="settle_s"):
+        normalised_force_error_rms(ds, settle_s=-1.0)
+
+
 def _after_step(period_s, srs):
     ds = simulate_rig(srs, "indi", valve="ideal", indi=THEORETICAL, duration_s=0.5,
                       period_s=period_s)
@@ -199,21 +249,31 @@ def test_constant_pressure_sensor_bias_shifts_the_indi_force_error_by_a_constant
 
 
 @pytest.fixture(scope="module")
-def srs_force_errors(srs, belief):
-    """F2/F6 (§4.5.1, §4.5.3): profile 2, feedforward + PD outer loop, sensor noise on;
-    average RMS force error / (A_p P_s) after 15 s, with Φ_n ×1.0 and ×1.5 believed."""
+def srs_runs(srs, belief):
+    """F2/F6 (§4.5.1, §4.5.3): profile 2, feedforward + PD outer loop, sensor noise on, with
+    Φ_n ×1.0 and ×1.5 believed."""
     from hydrohex.simulation import Scenario, simulate
 
-    scale = srs.actuator.piston_area_m2 * (160e5 - 1e5)
+    return {(c, k): simulate(Scenario(machine=srs, actuator="hydraulic", inner_controller=c,
+                                      duration_s=25.0,
+                                      hydraulic_belief=belief.scaled(flow_nominal_m3_s=k)))
+            for c in ("indi", "cdp") for k in (1.0, 1.5)}
 
-    def error(ctrl, factor):
-        ds = simulate(Scenario(machine=srs, actuator="hydraulic", inner_controller=ctrl,
-                               duration_s=25.0,
-                               hydraulic_belief=belief.scaled(flow_nominal_m3_s=factor)))
-        e = (ds.force - ds.force_ref).sel(time=slice(15.0, None)).values / scale
-        return float(np.sqrt(np.mean(e ** 2, axis=0)).mean())
 
-    return {(c, k): error(c, k) for c in ("indi", "cdp") for k in (1.0, 1.5)}
+def _settled(x, ds):
+    return x[ds.time.values >= 15.0]
+
+
+def _average_rms(e):
+    return float(np.sqrt(np.mean(e ** 2, axis=0)).mean())
+
+
+@pytest.fixture(scope="module")
+def srs_force_errors(srs_runs, belief):
+    """Average RMS force error / (A_p P_s) after 15 s."""
+    scale = belief.piston_area_m2 * belief.supply_pressure_pa
+    return {key: _average_rms(_settled((ds.force - ds.force_ref).values / scale, ds))
+            for key, ds in srs_runs.items()}
 
 
 def test_f2_f6_indi_beats_cdp_on_the_srs_and_cdp_suffers_from_mismatch(srs_force_errors):
@@ -223,14 +283,75 @@ def test_f2_f6_indi_beats_cdp_on_the_srs_and_cdp_suffers_from_mismatch(srs_force
     assert e["cdp", 1.0] > 3 * e["indi", 1.0]
     assert e["cdp", 1.5] > 5 * e["cdp", 1.0]  # CdP grows steeply
     assert e["cdp", 1.5] > 10 * e["indi", 1.5]
+    assert e["indi", 1.5] < 1.5 * e["indi", 1.0]
 
 
-@pytest.mark.xfail(strict=True, reason="not yet: INDI's error grows 36 % at Φ_n +50 % (with "
-                   "Ĝ ≠ G the synchronised H_t of eq. 4.35 no longer cancels exactly)")
-def test_f6_indi_error_changes_less_than_ten_percent_at_fifty_percent_mismatch(
-        srs_force_errors):
-    e = srs_force_errors
-    assert e["indi", 1.5] == pytest.approx(e["indi", 1.0], rel=0.10)
+def test_f6_indi_error_is_the_filter_lag_law_and_grows_with_the_mismatch(srs, srs_runs,
+                                                                        belief):
+    """Why INDI's error grows 37 % at Φ_n +50 % here, where the thesis (Fig. 4.17) sees it
+    "equivalent to nominal": with H_t and the valve V in the loop,
+
+        Ṗ_L = [V v + α (1 − V H_t) d] / [1 + (α − 1)(1 − V H_t)],  α = Ĝ/G,
+
+    (Fig. 4.8 solved with the load-flow disturbance d = −2 C_m A_p q̇ kept, which eq. 4.35
+    drops). At the profile's frequencies 1 − V H_t ≈ s τ, τ = 2ζ_v/ω_v + 2ζ_t/ω_t = 7.9 ms,
+    so the force error is (Ṗ_ref + α τ 2 C_m A_p q̈) / (s + K_p): a lag term that grows
+    with α. Rebuilt from the nominal run's own signals, this formula must reproduce the
+    simulated errors at α = 1 and 1.5 (measured: 0.00465 / 0.00498 and 0.00641 / 0.00681,
+    correlation 0.995), and with it the growth that the thesis does not report."""
+    from scipy import signal
+
+    b, kp = belief, IndiSettings().kp_per_s
+    tau = (2 * srs.second_order_valve.damping_ratio
+           / (2 * np.pi * srs.second_order_valve.natural_frequency_hz)
+           + 2 * IndiSettings().filter_damping / (2 * np.pi * IndiSettings().filter_hz))
+    ds = srs_runs["indi", 1.0]
+    dt = float(ds.time[1] - ds.time[0])
+    q = ds.jack_length.values - srs.stroke.neutral_length_m
+    c_m = 0.5 * b.bulk_modulus_pa * (1 / (b.piston_area_m2 * (b.half_stroke_m + q)
+                                          + b.dead_volume_1_m3)
+                                     + 1 / (b.piston_area_m2 * (b.half_stroke_m - q)
+                                            + b.dead_volume_2_m3))
+    lag = signal.cont2discrete(([1.0], [1.0, kp]), dt, method="bilinear")
+    first_order = lambda x: signal.lfilter(lag[0].ravel(), lag[1], x, axis=0)
+    tracking = first_order(np.gradient(ds.force_ref.values / b.piston_area_m2, dt, axis=0))
+    load = first_order(tau * 2 * c_m * b.piston_area_m2
+                       * np.gradient(ds.jack_velocity.values, dt, axis=0))
+    scale = b.piston_area_m2 * b.supply_pressure_pa
+    predicted, simulated = {}, {}
+    for alpha in (1.0, 1.5):
+        run = srs_runs["indi", alpha]
+        e = _settled((run.force_ref - run.force).values / scale, run)
+        law = _settled((tracking + alpha * load) / b.supply_pressure_pa, ds)
+        predicted[alpha], simulated[alpha] = _average_rms(law), _average_rms(e)
+        assert predicted[alpha] == pytest.approx(simulated[alpha], rel=0.1)
+        assert np.corrcoef(e[:, 0], law[:, 0])[0, 1] > 0.98
+    growth = simulated[1.5] / simulated[1.0]
+    assert growth == pytest.approx(predicted[1.5] / predicted[1.0], rel=0.05)
+    assert growth > 1.2  # the lag term is the larger one: the <10 % of Fig. 4.17 cannot hold
+
+
+def test_srs_cdp_variant_with_the_reference_velocity_needs_little_derivative_gain(srs, belief,
+                                                                                 srs_force_errors):
+    """§4.5: the SRS's CdP uses q̇_d in K_v q̇ and an outer K_D of 3e3. The uncompensated
+    load flow A_p (q̇ − q̇_d) damps velocity errors through the oil, so it tracks as well as
+    the model-based CdP with K_D = 1e5 (measured 0.0166 and 0.0167); with the measured q̇
+    and K_D = 3e3 the platform is nearly undamped (ζ ≈ K_D / (2 √(K_P m)) ≈ 0.06 per leg)
+    and tracks far worse (measured 0.28)."""
+    from hydrohex.control.inner import CdpSettings
+    from hydrohex.simulation import Scenario, simulate
+
+    scale = belief.piston_area_m2 * belief.supply_pressure_pa
+
+    def error(reference_velocity):
+        ds = simulate(Scenario(machine=srs, actuator="hydraulic", inner_controller="cdp",
+                               duration_s=20.0, kd_n_s_m=3e3,
+                               cdp=CdpSettings(reference_velocity=reference_velocity)))
+        return _average_rms(_settled((ds.force - ds.force_ref).values / scale, ds))
+
+    srs_variant = error(True)
+    assert srs_variant == pytest.approx(srs_force_errors["cdp", 1.0], rel=0.15)
+    assert error(False) > 5 * srs_variant
 
 
 def test_cdp_with_an_exact_model_is_the_first_order_loop_of_eq_3_36(exact_valve, belief):

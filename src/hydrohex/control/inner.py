@@ -89,8 +89,15 @@ class IndiSettings:
 @dataclass(frozen=True)
 class CdpSettings:
     """NDI / cascaded-ΔP of the SRS (eq. 3.35): K_c = 0.5 (thesis §2.4.3). K_v defaults to
-    the model-based A_p/Φ_n of the belief; ``reference_velocity`` uses q̇_d as the SRS
-    does (§4.5)."""
+    the model-based A_p/Φ_n of the belief.
+
+    ``reference_velocity`` is the SRS's own variant (§4.5): q̇_d instead of the measured q̇
+    in K_v q̇, "and the derivative gain is tuned to 3e3" — we read that as the outer loop's
+    K_D = 3e3 N s/m (``Scenario(kd_n_s_m=3e3)``), the only derivative gain of §4.5. It
+    works because the load flow A_p (q̇ − q̇_d) that K_v q̇_d leaves uncompensated builds a
+    pressure against any velocity error: the oil itself damps the motion, so the small K_D
+    suffices, where with the measured q̇ it would leave the platform nearly undamped.
+    """
 
     kc: float = 0.5
     kv_s_m: float | None = None

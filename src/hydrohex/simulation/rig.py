@@ -78,7 +78,26 @@ def simulate_rig(machine: MachineParameters, controller: str = "indi", *,
                "force_scale_n": float(h.act.area * belief.supply_pressure_pa)})
 
 
-def normalised_force_error_rms(ds: xr.Dataset) -> float:
-    """RMS of (F − F_ref) / (A_p P_s) over the run."""
+def normalised_force_error_rms(ds: xr.Dataset, settle_s: float = 0.0) -> float:
+    """RMS of (F − F_ref) / (A_p P_s) over the run, leaving out ``settle_s`` after the start
+    and after every step of the reference.
+
+    Every first-order force loop answers a step of the square wave with the same
+    e^(−t/τ) transient (τ = 1/K_p for INDI, P_s / (2 C_m K_c Φ_n) for CdP: 8.3 and 13 ms
+    on the SRS), whose RMS, 0.3 √(τ / 0.5 s) ≈ 0.04–0.05 for a 0.3 step every 0.25 s,
+    swamps what a controller does between the steps. ``settle_s`` = 5 τ of the slower loop
+    measures the tracking between the steps, which the thesis's Fig. 2.7–2.8 compare
+    (§2.4.3).
+    """
+    if not settle_s >= 0.0:
+        raise ValueError(f"settle_s = {settle_s!r}: must be non-negative")
     e = (ds.force - ds.force_ref).values / ds.attrs["force_scale_n"]
-    return float(np.sqrt(np.mean(e ** 2)))
+    keep = np.ones(e.shape, dtype=bool)
+    if settle_s > 0.0:
+        t = ds.time.values
+        starts = np.r_[0, np.flatnonzero(np.diff(ds.force_ref.values) != 0.0) + 1]
+        for k in starts:
+            keep[(t >= t[k]) & (t < t[k] + settle_s)] = False
+        if not keep.any():
+            raise ValueError(f"settle_s = {settle_s} s leaves nothing of the run to measure")
+    return float(np.sqrt(np.mean(e[keep] ** 2)))
