@@ -43,6 +43,8 @@ class InnerParams(NamedTuple):
     PID (eq. 2.26): ``pid_kp`` (1/N), ``pid_ki`` (1/(N s)), ``pid_kd`` (s/N), ``pid_filter``
     (n, 5) third-order low-pass sections.
     P loop: ``pressure_gain`` (-).
+    ``command_offset`` (6,) normalised offsets Δ_v added to every controller's command at
+    the valve input: the valve calibration of thesis §5.5.2 (zero until calibrated).
     """
 
     area: float
@@ -71,6 +73,7 @@ class InnerParams(NamedTuple):
     pid_kd: float
     pid_filter: np.ndarray
     pressure_gain: float
+    command_offset: tuple
 
 
 class InnerState(NamedTuple):

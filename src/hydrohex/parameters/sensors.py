@@ -8,6 +8,17 @@ from dataclasses import dataclass
 from hydrohex.parameters.machine import ParameterError, _finite, _nonnegative
 
 PRESSURE_SENSOR_LOCATIONS = ("valve", "chamber")
+PER_LEG = ("load_pressure_bias_pa", "spool_position_bias_m")
+
+
+def per_leg(name: str, value) -> tuple[float, ...]:
+    """Six finite floats from one number (every leg) or six (one per leg)."""
+    values = (value,) * 6 if isinstance(value, int | float) else tuple(value)
+    if len(values) != 6:
+        raise ParameterError(f"[sensors] {name} = {value!r}: one number or six (one per leg)")
+    for v in values:
+        _finite("sensors", name, v)
+    return tuple(float(v) for v in values)
 
 
 @dataclass(frozen=True)
@@ -18,16 +29,19 @@ class Sensors:
     ``load_pressure_noise_variance`` (thesis §4.5: 1e-7), scaled by the nominal supply
     pressure. Each sensor is sampled at its consumer's rate (inner loop: pressure and spool
     position; outer loop: jack position); the draws are reproducible with the scenario's seed.
+    The load-pressure and spool-position biases are one number for every leg or six, one
+    per leg (the thesis's random pressure offsets, §5.5.2; a spool-position offset, §5.4.2).
     """
 
     load_pressure_noise_variance: float = 1e-7
-    load_pressure_bias_pa: float = 0.0
+    load_pressure_bias_pa: float | tuple[float, ...] = 0.0
     load_pressure_quantisation_pa: float = 0.0
     pressure_sensor_location: str = "valve"
     jack_position_noise_std_m: float = 0.0
     jack_position_bias_m: float = 0.0
     jack_position_quantisation_m: float = 0.0
     spool_position_noise_std_m: float = 0.0
+    spool_position_bias_m: float | tuple[float, ...] = 0.0
     spool_position_quantisation_m: float = 0.0
 
     def __post_init__(self) -> None:
@@ -38,7 +52,9 @@ class Sensors:
                     raise ParameterError(
                         f"[sensors] {f.name} = {value!r}: must be one of "
                         f"{', '.join(PRESSURE_SENSOR_LOCATIONS)}")
-            elif f.name.endswith("_bias_pa") or f.name.endswith("_bias_m"):
+            elif f.name in PER_LEG:
+                object.__setattr__(self, f.name, per_leg(f.name, value))
+            elif f.name.endswith("_bias_m"):
                 _finite("sensors", f.name, value)
             else:
                 _nonnegative("sensors", f.name, value)

@@ -19,7 +19,8 @@ VALVES = {"ideal": hp.VALVE_IDEAL, "second_order": hp.VALVE_SECOND_ORDER,
           "three_stage": hp.VALVE_THREE_STAGE}
 LINES = {"none": hp.LINE_NONE, "modal": hp.LINE_MODAL}
 MECHANICS = {"full": True, "legless": False}
-OUTER_CONTROLLERS = {"feedforward_pd": sk.OUTER_FEEDFORWARD_PD}
+OUTER_CONTROLLERS = {"feedforward_pd": sk.OUTER_FEEDFORWARD_PD, "indi": sk.OUTER_INDI,
+                     "computed_torque": sk.OUTER_COMPUTED_TORQUE}
 INNER_CONTROLLERS = {"passthrough": sk.INNER_PASSTHROUGH, "pressure_p": sk.INNER_PRESSURE_P,
                      "indi": sk.INNER_INDI, "cdp": sk.INNER_CDP, "pid": sk.INNER_PID}
 

@@ -35,6 +35,8 @@ ACTUATOR_FORCE_SOURCE = 0
 ACTUATOR_HYDRAULIC = 1
 
 OUTER_FEEDFORWARD_PD = 0
+OUTER_INDI = 1
+OUTER_COMPUTED_TORQUE = 2
 
 INNER_PASSTHROUGH = 0
 INNER_PRESSURE_P = 1
@@ -69,7 +71,8 @@ REC_COMMAND = 54  # 6 inner-loop command (normalised valve command or force)
 REC_PL_MEASURED = 60  # 6 measured load pressure (Pa)
 REC_SUPPLY = 66  # 1 supply pressure (Pa abs)
 REC_PSEUDO_CONTROL = 67  # 6 pseudo-control v of INDI / NDI (Pa/s)
-REC_SIZE = 73
+REC_XM_MEASURED = 73  # 6 measured main-spool positions (m)
+REC_SIZE = 79
 
 # counters, per leg
 CNT_CAVITATION = 0  # pressures floored at the vapour pressure (per chamber and step)
@@ -84,13 +87,14 @@ class SensorParams(NamedTuple):
     """Packed sensors: noise std, bias and quantisation step (0: none) of each signal."""
 
     p_std: float
-    p_bias: float
+    p_bias: tuple  # (6,) per leg
     p_step: float
     p_at_chamber: bool
     q_std: float
     q_bias: float
     q_step: float
     xm_std: float
+    xm_bias: tuple  # (6,) per leg
     xm_step: float
 
 
@@ -117,7 +121,7 @@ class EngineWork(NamedTuple):
     ctrl: mk.MechWork
     stages: np.ndarray  # (4, n) Runge-Kutta stages
     xs: np.ndarray
-    measurement: np.ndarray  # outer loop: q, q̇ (12)
+    measurement: np.ndarray  # outer loop: q, q̇, measured forces (18)
     inner_measurement: np.ndarray  # inner loop (INNER_MEASUREMENT_SIZE)
     force_ref: np.ndarray
     command: np.ndarray
@@ -247,13 +251,20 @@ def seed_sensors(seed):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def measure(x, plant, w):
-    """Outer-loop sensors: jack lengths (position sensor) and velocities into ``w.measurement``."""
+    """Outer-loop sensors into ``w.measurement``: jack lengths (position sensor), jack
+    velocities and leg forces. The force of a hydraulic leg is A_p times the latest sampled
+    load pressure (the inner loop's reading: one transducer, two consumers); a force source
+    reports the force it applies."""
     mw = w.mech
     _jack_motion(x, plant, mw, w.qd)
     sp = plant.sensors
     for i in range(6):
         w.measurement[i] = _sense(mw.length[i], sp.q_std, sp.q_bias, sp.q_step)
         w.measurement[6 + i] = w.qd[i]
+        if plant.actuator == ACTUATOR_HYDRAULIC:
+            w.measurement[12 + i] = plant.hyd.act.area * w.inner_measurement[i]
+        else:
+            w.measurement[12 + i] = w.command[i]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -274,8 +285,9 @@ def measure_inner(x, plant, w):
         else:
             pv1, pv2 = hp.port_pressures(x, o, h)
             p_l = pv1 - pv2
-        w.inner_measurement[i] = _sense(p_l, sp.p_std, sp.p_bias, sp.p_step)
-        w.inner_measurement[6 + i] = _sense(w.xm_nodes[0, i], sp.xm_std, 0.0, sp.xm_step)
+        w.inner_measurement[i] = _sense(p_l, sp.p_std, sp.p_bias[i], sp.p_step)
+        w.inner_measurement[6 + i] = _sense(w.xm_nodes[0, i], sp.xm_std, sp.xm_bias[i],
+                                            sp.xm_step)
 
 
 @njit(cache=True, error_model="numpy")
@@ -285,6 +297,24 @@ def start_inner(x, plant, w, state, p):
     for i in range(6):
         w.force_ref[i] = p.area * w.inner_measurement[i]
     force.init_state(state, w.inner_measurement, w.force_ref, p)
+
+
+@njit(cache=True, error_model="numpy")
+def start_outer(x, plant, w, state, p, reference):
+    """Measure the initial plant and start the outer controller's filters at rest on it."""
+    measure(x, plant, w)
+    motion.init_state(state, w.measurement, reference, p)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def outer_step(code, state, measurement, reference, p, work, out):
+    """Dispatch to the outer (motion) controller ``code``; writes the force references."""
+    if code == OUTER_INDI:
+        motion.indi_step(state, measurement, reference, p, work, out)
+    elif code == OUTER_COMPUTED_TORQUE:
+        motion.computed_torque_step(state, measurement, reference, p, work, out)
+    else:
+        motion.feedforward_pd_step(state, measurement, reference, p, work, out)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -298,6 +328,8 @@ def inner_step(code, state, measurement, force_ref, qd_ref, p, out):
         force.pid_step(state, measurement, force_ref, qd_ref, p, out)
     else:
         force.pressure_p_step(state, measurement, force_ref, qd_ref, p, out)
+    for i in range(6):
+        out[i] += p.command_offset[i]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -328,6 +360,7 @@ def _record(x, plant, w, row, t, inner_state):
         row[REC_COMMAND + i] = w.command[i]
         row[REC_PL_MEASURED + i] = w.inner_measurement[i]
         row[REC_PSEUDO_CONTROL + i] = inner_state.pseudo_control[i]
+        row[REC_XM_MEASURED + i] = w.inner_measurement[6 + i]
         if plant.actuator == ACTUATOR_HYDRAULIC:
             o = 12 + i * h.n_leg + 2 * h.n_line
             row[REC_P1 + i] = x[o]
@@ -388,19 +421,20 @@ def run_chunk(x, step_begin, step_end, dt, outer_every, inner_every, reference,
     n_nodes = 2 * plant.n_sub
     for n in range(step_begin, step_end):
         t = n * dt
+        inner_tick = n % inner_every == 0
+        if inner_tick and inner_code != INNER_PASSTHROUGH:
+            measure_inner(x, plant, w)  # first: the outer loop reads the same pressures
         if n % outer_every == 0:
             measure(x, plant, w)
-            if outer_code == OUTER_FEEDFORWARD_PD:
-                motion.feedforward_pd_step(outer_state, w.measurement, reference[n // outer_every],
-                                           outer_params, w.ctrl, w.force_ref)
+            outer_step(outer_code, outer_state, w.measurement, reference[n // outer_every],
+                       outer_params, w.ctrl, w.force_ref)
             for i in range(6):
                 w.qd_ref[i] = reference[n // outer_every, 24 + i]
-        if n % inner_every == 0:
+        if inner_tick:
             if inner_code == INNER_PASSTHROUGH:
                 for i in range(6):
                     w.command[i] = w.force_ref[i]
             else:
-                measure_inner(x, plant, w)
                 inner_step(inner_code, inner_state, w.inner_measurement, w.force_ref, w.qd_ref,
                            inner_params, w.command)
         if n % record_every == 0:

@@ -133,7 +133,8 @@ def pack_sensors(params: MachineParameters) -> sk.SensorParams:
     """The kernels' sensor parameters (ideal sensors when the machine has no [sensors])."""
     s = params.sensors
     if s is None:
-        return sk.SensorParams(0.0, 0.0, 0.0, False, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return sk.SensorParams(0.0, (0.0,) * 6, 0.0, False, 0.0, 0.0, 0.0, 0.0, (0.0,) * 6,
+                               0.0)
     p_s = params.supply.supply_pressure_pa if params.supply is not None else 1.0
     return sk.SensorParams(
         p_std=math.sqrt(s.load_pressure_noise_variance) * p_s, p_bias=s.load_pressure_bias_pa,
@@ -141,7 +142,7 @@ def pack_sensors(params: MachineParameters) -> sk.SensorParams:
         p_at_chamber=s.pressure_sensor_location == "chamber",
         q_std=s.jack_position_noise_std_m, q_bias=s.jack_position_bias_m,
         q_step=s.jack_position_quantisation_m, xm_std=s.spool_position_noise_std_m,
-        xm_step=s.spool_position_quantisation_m)
+        xm_bias=s.spool_position_bias_m, xm_step=s.spool_position_quantisation_m)
 
 
 def initial_leg_states(h: hp.HydraulicParams, leg_forces: np.ndarray, p_s: float,

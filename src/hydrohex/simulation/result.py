@@ -33,8 +33,11 @@ def _hydraulic_vars(r: np.ndarray, counters: np.ndarray, outer_period_s: float) 
                                        "Pa", "load pressure as the inner loop measured it"),
         "spool_position": _var(leg, r[:, sk.REC_XM:sk.REC_XM + 6], "m",
                                "main-spool position x_m"),
+        "spool_position_measured": _var(leg, r[:, sk.REC_XM_MEASURED:sk.REC_XM_MEASURED + 6],
+                                        "m", "main-spool position as the inner loop measured it"),
         "valve_command": _var(leg, r[:, sk.REC_COMMAND:sk.REC_COMMAND + 6], "1",
-                              "normalised valve command u (held)"),
+                              "normalised valve command at the valve input (held), offsets "
+                              "Δ_v included"),
         "pseudo_control": _var(leg, r[:, sk.REC_PSEUDO_CONTROL:sk.REC_PSEUDO_CONTROL + 6], "Pa/s",
                                "pseudo-control v of the INDI / NDI inner loop"),
         "supply_pressure": _var(("time",), r[:, sk.REC_SUPPLY], "Pa",

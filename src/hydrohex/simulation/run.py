@@ -10,8 +10,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hydrohex import trajectories
-from hydrohex.control import force, inner, motion
+from hydrohex.control import force, inner, motion, outer
 from hydrohex.control.inner import CdpSettings, HydraulicBelief, IndiSettings, PidSettings
+from hydrohex.control.outer import ComputedTorqueSettings, IndiMotionSettings
 from hydrohex.mechanics import check_trajectory, inverse_dynamics, joint_trajectory
 from hydrohex.parameters import MachineParameters, load_parameters, pack_mechanics
 from hydrohex.simulation import blocks, plant
@@ -36,7 +37,12 @@ class Scenario:
 
     ``machine`` is the plant's truth; ``belief`` the controllers' model of it (a separate
     object, by default an equal copy). Periods are in seconds and must be whole multiples
-    of ``plant_period_s``. Gains are diagonal, in N/m and N s/m.
+    of ``plant_period_s``. Gains are diagonal, in N/m and N s/m (feedforward + PD); the
+    INDI and computed-torque outer loops take theirs from ``indi_motion`` and
+    ``computed_torque``. ``controller_mechanics`` defaults to the legless model for the
+    INDI outer loop (thesis §5.3.3) and to the full one otherwise. ``valve_offsets`` are the
+    controllers' valve-input offsets Δ_v (normalised command), set by
+    :func:`hydrohex.simulation.calibrate_valve_offsets`.
     """
 
     machine: MachineParameters = field(default_factory=load_parameters)
@@ -53,7 +59,7 @@ class Scenario:
     line_modes: int = 1
     mechanics: str = "full"
     outer_controller: str = "feedforward_pd"
-    controller_mechanics: str = "full"
+    controller_mechanics: str | None = None
     inner_controller: str | None = None
     kp_n_m: float = 8e5
     kd_n_s_m: float = 1e5
@@ -62,6 +68,9 @@ class Scenario:
     indi: IndiSettings = field(default_factory=IndiSettings)
     cdp: CdpSettings = field(default_factory=CdpSettings)
     pid: PidSettings = field(default_factory=PidSettings)
+    indi_motion: IndiMotionSettings = field(default_factory=IndiMotionSettings)
+    computed_torque: ComputedTorqueSettings = field(default_factory=ComputedTorqueSettings)
+    valve_offsets: tuple[float, ...] = (0.0,) * 6
     supply: SupplyProfile = field(default_factory=SupplyProfile)
     plant_substeps: int | None = None
     valve_substeps: int | None = None
@@ -73,6 +82,14 @@ class Scenario:
         if self.hydraulic_belief is None and self.belief.oil is not None:
             object.__setattr__(self, "hydraulic_belief",
                                HydraulicBelief.from_machine(self.belief))
+        if self.controller_mechanics is None:
+            legless = self.outer_controller == "indi"
+            object.__setattr__(self, "controller_mechanics", "legless" if legless else "full")
+        offsets = tuple(float(v) for v in self.valve_offsets)
+        if len(offsets) != 6 or not all(math.isfinite(v) and abs(v) < 1 for v in offsets):
+            raise ValueError(f"valve_offsets = {self.valve_offsets!r}: six finite normalised "
+                             "commands in (-1, 1)")
+        object.__setattr__(self, "valve_offsets", offsets)
         if self.inner_controller is None:
             inner = "passthrough" if self.actuator == "force_source" else "pressure_p"
             object.__setattr__(self, "inner_controller", inner)
@@ -126,11 +143,11 @@ class Scenario:
 
 
 def _reference(scn: Scenario, times: np.ndarray, mech) -> np.ndarray:
-    """Stack the outer controller's reference rows at ``times``: z, s, ṡ, q, q̇ (30)."""
+    """Stack the outer controller's reference rows at ``times``: z, s, ṡ, q, q̇, q̈ (36)."""
     pose, rate, acc = scn.trajectory.evaluate(times)
     jt = joint_trajectory(times, pose, rate, acc, mech)
     return jt, np.ascontiguousarray(
-        np.hstack([jt.pose, jt.velocity, jt.acceleration, jt.q, jt.qd]))
+        np.hstack([jt.pose, jt.velocity, jt.acceleration, jt.q, jt.qd, jt.qdd]))
 
 
 def pack_plant(scn: Scenario, n_sub: int = 1, valve_per_node: int = 1) -> sk.PlantParams:
@@ -158,21 +175,17 @@ def pack_plant(scn: Scenario, n_sub: int = 1, valve_per_node: int = 1) -> sk.Pla
     )
 
 
-def pack_outer(scn: Scenario) -> motion.FeedforwardPDParams:
+def pack_outer(scn: Scenario) -> motion.OuterParams:
     """The outer controller's parameters, from the belief (never the plant's truth)."""
-    with_legs = blocks.choose("mechanics", scn.controller_mechanics)
-    return motion.FeedforwardPDParams(
-        mech=pack_mechanics(scn.belief, legless=not with_legs),
-        with_legs=with_legs,
-        kp=np.full(6, float(scn.kp_n_m)),
-        kd=np.full(6, float(scn.kd_n_s_m)),
-    )
+    return outer.pack_outer(scn.belief, blocks.choose("mechanics", scn.controller_mechanics),
+                            scn.outer_period_s, scn.kp_n_m, scn.kd_n_s_m, scn.indi_motion,
+                            scn.computed_torque)
 
 
 def pack_inner(scn: Scenario) -> force.InnerParams:
     """The inner controllers' parameters, from their hydraulic belief (never the plant)."""
     return inner.pack_inner(scn.hydraulic_belief, scn.inner_period_s, scn.indi, scn.cdp,
-                            scn.pid, scn.pressure_gain)
+                            scn.pid, scn.pressure_gain, scn.valve_offsets)
 
 
 def simulate(scn: Scenario | None = None, progress: bool = False) -> xr.Dataset:
@@ -197,13 +210,14 @@ def simulate(scn: Scenario | None = None, progress: bool = False) -> xr.Dataset:
     pl, x, w, substeps = _initial_plant(scn, jt)
     check_trajectory(jt, scn.machine.stroke, pl.mech)
     record = np.full((-(-n_steps // record_every), sk.REC_SIZE), np.nan)
-    outer_state = np.zeros(0)
+    outer_state = motion.make_state(outer)
     inner_params = pack_inner(scn)
     inner_state = force.make_state(inner_params)
     inner_code = blocks.choose("inner_controller", scn.inner_controller)
     outer_code = blocks.choose("outer_controller", scn.outer_controller)
     sk.seed_sensors(int(scn.seed))
     sk.start_inner(x, pl, w, inner_state, inner_params)
+    sk.start_outer(x, pl, w, outer_state, outer, reference[0])
 
     chunk = max(1, round(0.5 / dt))
     bar = _progress(progress, scn.end_s)
@@ -246,13 +260,15 @@ def _initial_plant(scn: Scenario, jt):
     x = np.zeros(n_state)
     x[0:6] = jt.pose[0]
     x[6:12] = jt.velocity[0]
+    forces = inverse_dynamics(jt.pose[0], jt.velocity[0], jt.acceleration[0], pl.mech,
+                              legs=pl.with_legs)
     if pl.actuator != sk.ACTUATOR_HYDRAULIC:
-        return pl, x, sk.make_engine_work(n_state), substeps
+        w = sk.make_engine_work(n_state)
+        w.command[:] = forces  # the force sources start applying the equilibrium forces
+        return pl, x, w, substeps
     h = pl.hyd
     p_s0 = float(h.supply_values[0])
     valve_x = np.zeros((6, h.n_valve))
-    forces = inverse_dynamics(jt.pose[0], jt.velocity[0], jt.acceleration[0], pl.mech,
-                              legs=pl.with_legs)
     plant.initial_leg_states(h, forces, p_s0, x, valve_x)
     extreme = jt.pose[np.argmax(np.abs(jt.q - h.neutral_length).max(axis=1))]
     lam_plant = plant.fastest_plant_eigenvalue(pl, x, p_s0, extreme)
