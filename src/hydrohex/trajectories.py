@@ -28,9 +28,11 @@ import numpy as np
 
 __all__ = [
     "PROFILES",
+    "HoldTrajectory",
     "LSPBTrajectory",
     "SinusoidalTrajectory",
     "Trajectory",
+    "hold",
     "make_trajectory",
     "profile1",
     "profile2",
@@ -249,6 +251,24 @@ class LSPBTrajectory(Trajectory):
 
 
 # ---------- factories
+@dataclass(frozen=True, kw_only=True)
+class HoldTrajectory(Trajectory):
+    """The platform held still at ``pose`` (the calibration of thesis §5.5.2 holds neutral)."""
+
+    pose: Vec6 = (0.0,) * 6
+
+    def evaluate(self, t) -> Triple:
+        t = _time_array(t)
+        pose = np.tile(np.asarray(self.pose, dtype=float), (t.size, 1))
+        return pose, np.zeros_like(pose), np.zeros_like(pose)
+
+
+def hold(pose=(0.0,) * 6, duration_s: float = 5.0) -> HoldTrajectory:
+    """Hold the platform still at ``pose`` (default neutral) for ``duration_s``."""
+    return HoldTrajectory(name="hold", duration_s=_positive("duration_s", duration_s),
+                          pose=_vec6("pose", pose))
+
+
 def _lead_in_times(lead_in: bool, rest_until_s, move_until_s, start_s) -> tuple:
     """Validate the lead-in times; return (rest_until_s, move_until_s, start_s)."""
     rest = _nonnegative("rest_until_s", rest_until_s)
@@ -463,6 +483,7 @@ def straight_line(start_pose=(0, 0, 0.25, -0.2, 0, 0), end_pose=(0, 0, -0.25, 0.
 
 
 PROFILES: dict[str, Callable[..., Trajectory]] = {
+    "hold": hold,
     "profile1": profile1,
     "profile2": profile2,
     "profile2_roll_pitch": profile2_roll_pitch,

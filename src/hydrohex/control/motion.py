@@ -39,7 +39,8 @@ class OuterParams(NamedTuple):
 
     ``mech`` the believed mechanics; ``with_legs`` whether the model-based parts include
     the legs' inertia. Feedforward + PD (eq. 4.37): ``kp`` (6,) N/m, ``kd`` (6,) N s/m.
-    INDI (eq. 5.9, 5.26): ``indi_kp`` (1/s²), ``indi_kd`` (1/s), ``hr`` (n, 5) the filter
+    INDI (eq. 5.9, 5.26): ``indi_kp`` (1/s²), ``indi_kd`` (1/s), ``inverse_scale`` a factor
+    on Ĝ⁻¹ (1 nominal; 1/c scales every eigenvalue of Ĝ G⁻¹ by c), ``hr`` (n, 5) the filter
     H_r on the measured forces, ``acc`` (n + 2, 5) the double backward difference of q
     followed by the same H_r, ``g_mode`` (``G_AT_*``), ``g_constant`` (6, 6) Ĝ⁻¹ for
     ``G_CONSTANT``. Computed torque (eq. 2.12–2.13): ``ct_kp`` (1/s²), ``ct_kd`` (1/s).
@@ -52,6 +53,7 @@ class OuterParams(NamedTuple):
     kd: np.ndarray
     indi_kp: float
     indi_kd: float
+    inverse_scale: float
     hr: np.ndarray
     acc: np.ndarray
     g_mode: int
@@ -82,11 +84,15 @@ def make_state(p: OuterParams) -> OuterState:
                       z(6), z(6), z(6), z(1))
 
 
-def hr_filters(frequency_hz: float, damping: float, period_s: float):
+def hr_filters(frequency_hz: float | None, damping: float, period_s: float):
     """H_r of thesis §5.5.2: two second-order low-passes in series (bilinear, prewarped),
-    and the acceleration path: two backward differences of q, then the same H_r."""
-    section = filters.lowpass2(frequency_hz, damping, period_s)
-    hr = filters.cascade(section, section)
+    and the acceleration path: two backward differences of q, then the same H_r. Without a
+    frequency, H_r = 1."""
+    if frequency_hz is None:
+        hr = np.array([[1.0, 0.0, 0.0, 0.0, 0.0]])
+    else:
+        section = filters.lowpass2(frequency_hz, damping, period_s)
+        hr = filters.cascade(section, section)
     diff = filters.differentiator(period_s)
     return np.ascontiguousarray(hr), np.ascontiguousarray(filters.cascade(diff, diff, hr))
 
@@ -158,8 +164,9 @@ def indi_step(state, measurement, reference, p, work, out):
     filters.sos_step(p.acc, state.acc_filter, measurement[0:6], state.qdd_f)
     filters.sos_step(p.hr, state.force_filter, measurement[12:18], state.force_f)
     for i in range(6):
-        state.a[i] = reference[30 + i] + p.indi_kp * (reference[18 + i] - measurement[i]) \
-            + p.indi_kd * (reference[24 + i] - measurement[6 + i]) - state.qdd_f[i]
+        state.a[i] = p.inverse_scale * (
+            reference[30 + i] + p.indi_kp * (reference[18 + i] - measurement[i])
+            + p.indi_kd * (reference[24 + i] - measurement[6 + i]) - state.qdd_f[i])
     if p.g_mode == G_CONSTANT:
         for r in range(6):
             acc = 0.0

@@ -28,17 +28,22 @@ class IndiMotionSettings:
     second-order 10 Hz low-passes (§5.5.2; Butterworth damping, which the thesis does not
     give). ``effectiveness`` says where Ĝ⁻¹ = J⁻ᵀ M̂ J⁻¹ is evaluated: at the reference pose
     (the thesis's choice), at the measured pose (forward kinematics every step) or constant
-    at neutral (§5.3.3)."""
+    at neutral (§5.3.3). ``filter_hz = None`` drops H_r (the theoretical INDI of eq. 5.7,
+    whose sampled loop Proposition 1 is about); ``gain_scale`` multiplies Ĝ, and with it
+    every eigenvalue of Ĝ G⁻¹, for the stability study."""
 
     kp_per_s2: float = 200.0
     kd_per_s: float = 30.0
-    filter_hz: float = 10.0
+    filter_hz: float | None = 10.0
     filter_damping: float = 1.0 / math.sqrt(2.0)
     effectiveness: str = "reference"
+    gain_scale: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("kp_per_s2", "kd_per_s", "filter_hz", "filter_damping"):
+        for name in ("kp_per_s2", "kd_per_s", "filter_damping", "gain_scale"):
             _positive("indi_motion", name, getattr(self, name))
+        if self.filter_hz is not None:
+            _positive("indi_motion", "filter_hz", self.filter_hz)
         if self.effectiveness not in EFFECTIVENESS:
             raise ValueError(f"indi_motion effectiveness = {self.effectiveness!r}: unknown; "
                              f"valid: {', '.join(EFFECTIVENESS)}")
@@ -95,7 +100,8 @@ def pack_outer(belief: MachineParameters, with_legs: bool, period_s: float, kp_n
     return motion.OuterParams(
         mech=pack_mechanics(belief, legless=not with_legs), with_legs=with_legs,
         kp=np.full(6, float(kp_n_m)), kd=np.full(6, float(kd_n_s_m)),
-        indi_kp=float(indi.kp_per_s2), indi_kd=float(indi.kd_per_s), hr=hr, acc=acc,
+        indi_kp=float(indi.kp_per_s2), indi_kd=float(indi.kd_per_s),
+        inverse_scale=1.0 / float(indi.gain_scale), hr=hr, acc=acc,
         g_mode=g_mode, g_constant=g_constant,
         ct_kp=float(computed_torque.kp_per_s2), ct_kd=float(computed_torque.kd_per_s),
         fk_tol=float(computed_torque.fk_tolerance))

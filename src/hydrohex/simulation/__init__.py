@@ -5,9 +5,11 @@ simulating without waiting for them.
 """
 
 from hydrohex.simulation.blocks import BlockError
+from hydrohex.simulation.calibration import Calibration, calibrate_valve_offsets
 from hydrohex.simulation.run import Scenario, SimulationError, simulate
 
-__all__ = ["BlockError", "Scenario", "SimulationError", "simulate", "tracking_metrics"]
+__all__ = ["BlockError", "Calibration", "Scenario", "SimulationError", "calibrate_valve_offsets",
+           "simulate", "tracking_metrics"]
 
 
 def __getattr__(name: str):
