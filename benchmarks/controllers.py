@@ -1,9 +1,12 @@
-"""Cost of one inner-loop control step for all six actuators (compiled), against the budget.
+"""Cost of one control step for all six actuators (compiled), against the budgets.
 
 Each controller is called in a compiled loop on a varying measurement, so that Python's
 call overhead is excluded; the figure is nanoseconds per call (six actuators). The budget
-of the SRS's 5 kHz inner loop is 200 µs per step (thesis §4.6.1; the SRS ran it on a
-1 GHz processor, a few times slower than this machine per core).
+of the SRS's 5 kHz inner loop is 200 µs per step, of its 1 kHz outer loop 1 ms (thesis
+§4.6.1, §5.5.1; the SRS ran both on a 1 GHz processor, a few times slower than this
+machine per core). Outer loop: INDI (Ĝ⁻¹ = J⁻ᵀ M̂ J⁻¹ at the reference pose, two filters)
+against feedforward + PD (inverse dynamics with the legs) against computed torque (forward
+kinematics of the measured lengths every step, then inverse dynamics).
 
 Run ``uv run python -m benchmarks.controllers``; writes ``benchmarks/results/controllers.json``.
 """
@@ -14,7 +17,7 @@ import numpy as np
 from numba import njit
 
 from benchmarks.common import best_of, write
-from hydrohex.control import force
+from hydrohex.control import force, motion, outer
 from hydrohex.control.inner import (
     CdpSettings,
     HydraulicBelief,
@@ -22,10 +25,14 @@ from hydrohex.control.inner import (
     PidSettings,
     pack_inner,
 )
-from hydrohex.parameters import load_parameters
+from hydrohex.mechanics import inverse_kinematics
+from hydrohex.mechanics import kernels as mk
+from hydrohex.parameters import load_parameters, pack_mechanics
 from hydrohex.simulation import kernels as sk
 
 CODES = {"indi": sk.INNER_INDI, "cdp": sk.INNER_CDP, "pid": sk.INNER_PID}
+OUTER_CODES = {"indi": sk.OUTER_INDI, "feedforward_pd": sk.OUTER_FEEDFORWARD_PD,
+               "computed_torque": sk.OUTER_COMPUTED_TORQUE}
 
 
 @njit(cache=True)
@@ -36,6 +43,36 @@ def _loop(code, state, meas, force_ref, qd_ref, p, out, n):
         sk.inner_step(code, state, meas, force_ref, qd_ref, p, out)
         acc += out[0]
     return acc
+
+
+@njit(cache=True)
+def _outer_loop(code, state, meas, q0, reference, p, work, out, n):
+    acc = 0.0
+    for k in range(n):
+        meas[0] = q0 + 1e-6 * (k % 100)  # a moving first leg: the FK has work to do
+        sk.outer_step(code, state, meas, reference, p, work, out)
+        acc += out[0]
+    return acc
+
+
+def outer_costs(params, n: int = 20_000) -> dict:
+    """ns per outer step (six actuators) of every motion controller."""
+    pose = np.array([0.05, -0.03, 0.1, 0.02, -0.01, 0.03])
+    q = inverse_kinematics(pose, pack_mechanics(params)).lengths_m
+    reference = np.concatenate([pose, np.full(6, 0.01), np.zeros(6), q, np.zeros(12)])
+    meas = np.concatenate([q, np.zeros(6), np.full(6, 1e4)])
+    result = {}
+    for name, code in OUTER_CODES.items():
+        p = outer.pack_outer(params, name != "indi", 1e-3, 8e5, 1e5,
+                             outer.IndiMotionSettings(), outer.ComputedTorqueSettings())
+        state, work, out = motion.make_state(p), mk.make_work(), np.zeros(6)
+        motion.init_state(state, meas, reference, p)
+        _outer_loop(code, state, meas, q[0], reference, p, work, out, 10)
+        ns = best_of(lambda c=code, s=state, pp=p, w=work: _outer_loop(
+            c, s, meas, q[0], reference, pp, w, out, n))
+        result[name] = {"ns_per_step_six_actuators": ns / n * 1e9,
+                        "share_of_1ms_budget": ns / n / 1e-3}
+    return result
 
 
 def main() -> dict:
@@ -54,10 +91,14 @@ def main() -> dict:
         ns = best_of(lambda c=code, s=state: _loop(c, s, meas, force_ref, qd_ref, p, out, n))
         result[name] = {"ns_per_step_six_actuators": ns / n * 1e9,
                         "share_of_200us_budget": ns / n / 200e-6}
-    path = write("controllers", {"controllers": result})
+    outer_result = outer_costs(params)
+    path = write("controllers", {"controllers": result, "outer_controllers": outer_result})
     for name, r in result.items():
-        print(f"{name:5s} {r['ns_per_step_six_actuators']:7.1f} ns per step (6 actuators), "
-              f"{100 * r['share_of_200us_budget']:.3f} % of the 5 kHz budget")
+        print(f"inner {name:15s} {r['ns_per_step_six_actuators']:8.1f} ns per step "
+              f"(6 actuators), {100 * r['share_of_200us_budget']:.3f} % of the 5 kHz budget")
+    for name, r in outer_result.items():
+        print(f"outer {name:15s} {r['ns_per_step_six_actuators']:8.1f} ns per step "
+              f"(6 actuators), {100 * r['share_of_1ms_budget']:.3f} % of the 1 kHz budget")
     print(f"wrote {path}")
     return result
 
