@@ -68,8 +68,8 @@ def outer_costs(params, n: int = 20_000) -> dict:
         state, work, out = motion.make_state(p), mk.make_work(), np.zeros(6)
         motion.init_state(state, meas, reference, p)
         _outer_loop(code, state, meas, q[0], reference, p, work, out, 10)
-        ns = best_of(lambda c=code, s=state, pp=p, w=work: _outer_loop(
-            c, s, meas, q[0], reference, pp, w, out, n))
+        ns = best_of(lambda c=code, s=state, pp=p, w=work, o=out: _outer_loop(
+            c, s, meas, q[0], reference, pp, w, o, n))
         result[name] = {"ns_per_step_six_actuators": ns / n * 1e9,
                         "share_of_1ms_budget": ns / n / 1e-3}
     return result
