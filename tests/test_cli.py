@@ -41,10 +41,18 @@ def test_unknown_actuator_lists_valid_names(tmp_path, capsys):
 
 def test_hydraulic_run_with_indi_reports_the_hydraulics(tmp_path, capsys):
     code = main(["run", "--profile", "profile1", "--duration", "1", "--actuator", "hydraulic",
-                 "--inner", "indi", "--output", str(tmp_path), "--no-progress"])
+                 "--inner", "indi", "--outer", "indi", "--output", str(tmp_path),
+                 "--no-progress"])
     assert code == 0
     printed = capsys.readouterr().out
     assert "max |load pressure|" in printed and "indi inner loop" in printed
+    assert "indi at 1000 Hz" in " ".join(printed.split())  # rich wraps long lines
     with xr.open_dataset(tmp_path / "run.nc") as ds:
         assert ds.attrs["inner_controller"] == "indi"
+        assert ds.attrs["outer_controller"] == "indi"
         assert "load_pressure" in ds
+
+
+def test_unknown_outer_controller_lists_valid_names(tmp_path, capsys):
+    assert main(["run", "--outer", "lqr", "--output", str(tmp_path)]) == 2
+    assert "valid: computed_torque, feedforward_pd, indi" in capsys.readouterr().err

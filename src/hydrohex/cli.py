@@ -38,6 +38,9 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--inner", default=None, metavar="CONTROLLER",
                      help="inner force controller of hydraulic legs: indi | cdp | pid | "
                           "pressure_p (default: pressure_p)")
+    run.add_argument("--outer", default="feedforward_pd", metavar="CONTROLLER",
+                     help="outer motion controller: feedforward_pd | indi | computed_torque "
+                          "(default: feedforward_pd)")
     run.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
     run.add_argument("--mechanics", default="full", help="plant mechanics: full | legless")
     run.add_argument("--plant-step", type=float, default=2e-4, metavar="S",
@@ -62,7 +65,7 @@ def _run(args: argparse.Namespace) -> int:
                    duration_s=args.duration, plant_period_s=args.plant_step,
                    actuator=args.actuator, mechanics=args.mechanics, valve=args.valve,
                    line=args.line, line_modes=args.line_modes, seed=args.seed,
-                   inner_controller=args.inner)
+                   inner_controller=args.inner, outer_controller=args.outer)
     out = args.output if args.output is not None else Path("hydrohex-output") / args.profile
     out.mkdir(parents=True, exist_ok=True)
     legs = (f"hydraulic legs ({scn.valve} valves, lines {scn.line}), {scn.inner_controller} "

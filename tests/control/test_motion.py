@@ -203,6 +203,20 @@ def test_proposition_1_by_simulation(srs, smallest, stable):
             simulate(scn)
 
 
+def test_effectiveness_options_all_track_and_reject_the_legless_belief(srs):
+    """§5.3.3: Ĝ at the reference pose, at the measured pose (forward kinematics every step)
+    or constant at neutral: each tracks profile 1 on force-source legs to well below a
+    millimetre, although Ĝ neglects the legs' inertia."""
+    errors = {}
+    for where in ("reference", "measured", "neutral"):
+        ds = simulate(Scenario(machine=srs, actuator="force_source", outer_controller="indi",
+                               trajectory=HEAVE, duration_s=12.0,
+                               indi_motion=IndiMotionSettings(effectiveness=where)))
+        errors[where] = _rms(_after(ds, "jack_length") - _after(ds, "jack_length_ref"))
+    assert max(errors.values()) < 2e-4
+    assert errors["measured"] == pytest.approx(errors["reference"], rel=0.1)
+
+
 def test_indi_motion_settings_are_checked():
     with pytest.raises(ValueError, match="effectiveness"):
         IndiMotionSettings(effectiveness="somewhere")
