@@ -1,0 +1,88 @@
+"""Metrics of a run, as the thesis reports them.
+
+Every function takes a run's ``xarray.Dataset`` (from :func:`hydrohex.simulation.simulate`)
+and returns plain floats. ``start_s`` leaves out the start (lead-in, transients).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from hydrohex.mechanics import forward_kinematics_series
+
+
+def _after(ds: xr.Dataset, name: str, start_s: float) -> np.ndarray:
+    return ds[name].sel(time=slice(start_s, None)).values
+
+
+def force_errors(ds: xr.Dataset, scale_n: float, start_s: float = 0.0) -> dict:
+    """(F − F_ref) / ``scale_n``, with ``scale_n`` = A_p P_s (§4.5.1): RMS per leg averaged over the legs (the thesis's "average
+    RMS", §4.5.1), RMS and maximum of leg 1, and the maximum over all legs."""
+    e = (_after(ds, "force", start_s) - _after(ds, "force_ref", start_s)) / scale_n
+    rms = np.sqrt(np.mean(e ** 2, axis=0))
+    return {"force_error_rms": float(rms.mean()), "force_error_rms_leg1": float(rms[0]),
+            "force_error_max": float(np.abs(e).max()),
+            "force_error_mean_leg1": float(e[:, 0].mean())}
+
+
+def leg_errors(ds: xr.Dataset, start_s: float = 0.0) -> dict:
+    """Jack position errors q − q_d (m): RMS over all legs and the maximum."""
+    e = _after(ds, "jack_length", start_s) - _after(ds, "jack_length_ref", start_s)
+    return {"leg_error_rms_m": float(np.sqrt(np.mean(e ** 2))),
+            "leg_error_max_m": float(np.abs(e).max())}
+
+
+def cartesian_errors(ds: xr.Dataset, mech, start_s: float = 0.0) -> dict:
+    """Pose errors with the pose reconstructed from the jack lengths by forward kinematics,
+    as on the SRS (§5.5.3): RMS and maximum z, maximum horizontal (x-y) position, maximum
+    pitch and maximum attitude error."""
+    pose = forward_kinematics_series(_after(ds, "jack_length", start_s), mech)
+    e = pose - _after(ds, "pose_ref", start_s)
+    return {"z_error_rms_m": float(np.sqrt(np.mean(e[:, 2] ** 2))),
+            "z_error_max_m": float(np.abs(e[:, 2]).max()),
+            "horizontal_error_max_m": float(np.linalg.norm(e[:, :2], axis=1).max()),
+            "pitch_error_max_rad": float(np.abs(e[:, 4]).max()),
+            "attitude_error_max_rad": float(np.abs(e[:, 3:]).max())}
+
+
+def rho(ds: xr.Dataset, start_s: float = 0.0) -> float:
+    """ρ = max |e| / max |q̇| (s) over all legs, thesis eq. 4.38 (Table 4.1): the position
+    error relative to the speed, comparable between machines and manoeuvres."""
+    e = _after(ds, "jack_length", start_s) - _after(ds, "jack_length_ref", start_s)
+    return float(np.abs(e).max() / np.abs(_after(ds, "jack_velocity", start_s)).max())
+
+
+def perturbation_ratio(ds: xr.Dataset, belief, neutral_length_m: float,
+                       start_s: float = 0.0) -> dict:
+    """F3 (§4.5.2): RMS of the perturbation δ of eq. 4.30 — the part of each one-sample
+    change of Ṗ_L that Ĝ_A Δu (eq. 4.31, the controller's belief) does not explain — and of
+    the pseudo-control v. Needs a run recorded at the inner-loop period."""
+    period = float(ds.time[1] - ds.time[0])
+    b = belief
+    p_l = _after(ds, "load_pressure", start_s)
+    u = _after(ds, "spool_position", start_s) / b.spool_stroke_m
+    q = _after(ds, "jack_length", start_s) - neutral_length_m
+    v1 = b.piston_area_m2 * (b.half_stroke_m + q) + b.dead_volume_1_m3
+    v2 = b.piston_area_m2 * (b.half_stroke_m - q) + b.dead_volume_2_m3
+    g = (b.bulk_modulus_pa / v1 + b.bulk_modulus_pa / v2) * b.flow_nominal_m3_s * np.sqrt(
+        np.clip(1 - np.sign(u) * p_l / b.supply_pressure_pa, 0, None))
+    p_dot = np.diff(p_l, axis=0) / period
+    delta = np.diff(p_dot, axis=0) - g[1:-1] * 0.5 * (u[2:] - u[:-2])
+    v = _after(ds, "pseudo_control", start_s)
+    return {"delta_rms_pa_s": float(np.sqrt(np.mean(delta ** 2))),
+            "pseudo_control_rms_pa_s": float(np.sqrt(np.mean(v ** 2)))}
+
+
+def dominant_frequency(ds: xr.Dataset, name: str = "load_pressure", leg: int = 0,
+                       start_s: float = 0.0, above_hz: float = 50.0) -> dict:
+    """Frequency (Hz) and amplitude of the largest spectral line of ``name`` (leg ``leg``)
+    above ``above_hz``: the self-sustained oscillation of M3 (§4.4.2)."""
+    x = _after(ds, name, start_s)[:, leg]
+    period = float(ds.time[1] - ds.time[0])
+    freqs = np.fft.rfftfreq(x.size, period)
+    amplitude = np.abs(np.fft.rfft(x - x.mean())) * 2 / x.size
+    band = freqs > above_hz
+    k = np.argmax(amplitude[band])
+    return {"oscillation_hz": float(freqs[band][k]),
+            "oscillation_amplitude": float(amplitude[band][k])}

@@ -1,0 +1,409 @@
+"""Every experiment of the thesis as one declarative definition (thesis_results.md).
+
+An :class:`Experiment` is data: the settings common to its runs (``base``, see
+:mod:`hydrohex.experiments.runs`), the levels of what it varies (each a dict of settings),
+the repetitions, what ``--quick`` changes, and its findings. A :class:`Finding` holds the
+thesis's figure and a criterion evaluated on our metrics table (one row per level, the mean
+over repetitions; ``status`` says whether a level's runs all finished), so that the report's
+verdicts are computed, never written by hand.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import pandas as pd
+
+Table = pd.DataFrame
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One claim of the thesis, our figure for it, and whether we find the same."""
+
+    thesis: str
+    criterion: str
+    ours: Callable[[Table], str]
+    holds: Callable[[Table], bool]
+
+
+@dataclass(frozen=True)
+class Experiment:
+    key: str
+    title: str
+    section: str
+    base: dict
+    levels: dict[str, dict]
+    findings: tuple[Finding, ...]
+    repetitions: int = 1
+    quick: dict = field(default_factory=dict)
+    figure: str | None = None  # the variable of the figure: "force_error" | "z_error" | …
+
+    def runs(self, quick: bool = False) -> list[tuple[str, int, dict]]:
+        """(level, repetition, settings) of every run; repetitions differ in their seed."""
+        base = {**self.base, **(self.quick if quick else {})}
+        keep = base.pop("levels", None)
+        reps = base.pop("repetitions", self.repetitions)
+        out = []
+        for label, overrides in self.levels.items():
+            if keep is not None and label not in keep:
+                continue
+            for r in range(reps):
+                settings = {**base, **overrides}
+                settings["seed"] = int(settings.get("seed", 0)) + r
+                out.append((label, r, settings))
+        return out
+
+
+def _m(t: Table, level: str, metric: str) -> float:
+    return float(t.loc[level, metric])
+
+
+def _ok(t: Table, level: str) -> bool:
+    return bool(t.loc[level, "status"] == "ok")
+
+
+def _ratio(a: str, b: str, metric: str):
+    return lambda t: f"{_m(t, a, metric) / _m(t, b, metric):.2f}×"
+
+
+def _values(metric: str, levels: tuple[str, ...], fmt: str = "{:.4f}", scale: float = 1.0):
+    return lambda t: ", ".join(f"{lv} {fmt.format(scale * _m(t, lv, metric))}" for lv in levels)
+
+
+PROFILE2 = {"profile": "profile2", "duration_s": 25.0, "metrics_start_s": 15.0}
+QUICK2 = {"duration_s": 19.0, "metrics_start_s": 15.0}
+HEAVE = {"profile": "profile1", "profile_kwargs": {"lead_in": False}, "duration_s": 20.0,
+         "metrics_start_s": 5.0}
+QUICK_HEAVE = {"duration_s": 10.0, "metrics_start_s": 4.0}
+RIG = {"kind": "rig", "duration_s": 2.0}
+
+EXPERIMENTS: dict[str, Experiment] = {}
+
+
+def _add(e: Experiment) -> None:
+    EXPERIMENTS[e.key] = e
+
+
+# ------------------------------------------------------------------ Chapter 3: the model
+_add(Experiment(
+    "M1", "Straight line (Dasgupta), closed loop with K_p = 6e4, K_d = 1e4", "§3.4.1",
+    {"profile": "straight_line", "actuator": "force_source", "inner": "passthrough",
+     "kp_n_m": 6e4, "kd_n_s_m": 1e4},
+    {"closed loop": {}},
+    (Finding("leg lengths under the closed loop follow the reference (Fig. 3.11); the two "
+             "mechanics formulations agree (Fig. 3.10: ours against MuJoCo, in the tests)",
+             "max leg error below 1 mm", _values("leg_error_max_m", ("closed loop",),
+                                                 "{:.3f} mm", 1e3),
+             lambda t: _m(t, "closed loop", "leg_error_max_m") < 1e-3),),
+    figure="leg_error"))
+
+_add(Experiment(
+    "M2", "Circle, CdP inner loop, three-stage valve", "§3.4.2",
+    {**PROFILE2, "valve": "three_stage", "inner": "cdp"},
+    {"three-stage valve": {}},
+    (Finding("the full model tracks the circle with K_P = 8e5, K_D = 1e5 and CdP",
+             "max leg error below 5 mm",
+             _values("leg_error_max_m", ("three-stage valve",), "{:.2f} mm", 1e3),
+             lambda t: _m(t, "three-stage valve", "leg_error_max_m") < 5e-3),),
+    quick=QUICK2, figure="leg_error"))
+
+_add(Experiment(
+    "M3", "Line resonance and the synchronised filter H_t", "§4.4.2",
+    {**PROFILE2, "duration_s": 17.0, "metrics_start_s": 16.0, "record_period_s": 2e-4,
+     "oscillation": True},
+    {"no H_t": {"indi_filter": False}, "synchronised H_t": {},
+     "H_t on the pressure loop only": {"indi_synchronise": False}},
+    (Finding("without H_t a self-sustained oscillation near 200 Hz (Fig. 4.7)",
+             "dominant line within 20 % of the lines' first mode (197.8 Hz), above 5 bar",
+             lambda t: f"{_m(t, 'no H_t', 'oscillation_hz'):.0f} Hz, "
+                       f"{_m(t, 'no H_t', 'oscillation_amplitude') / 1e5:.1f} bar",
+             lambda t: abs(_m(t, "no H_t", "oscillation_hz") / 197.8 - 1) < 0.2
+             and _m(t, "no H_t", "oscillation_amplitude") > 5e5),
+     Finding("the 35 Hz H_t on both loops removes it", "amplitude below 5 % of the no-H_t one",
+             lambda t: f"{_m(t, 'synchronised H_t', 'oscillation_amplitude') / 1e5:.3f} bar",
+             lambda t: _m(t, "synchronised H_t", "oscillation_amplitude")
+             < 0.05 * _m(t, "no H_t", "oscillation_amplitude")),
+     Finding("synchronisation matters: H_t on the pressure loop alone tracks worse",
+             "force error over 5× the synchronised one",
+             _ratio("H_t on the pressure loop only", "synchronised H_t", "force_error_rms"),
+             lambda t: _m(t, "H_t on the pressure loop only", "force_error_rms")
+             > 5 * _m(t, "synchronised H_t", "force_error_rms"))),
+    figure="load_pressure"))
+
+# ------------------------------------------------------------------ Chapter 2 and 4: inner loop
+_add(Experiment(
+    "F1", "Single actuator, square wave P_L/P_s = 0.15 at 2 Hz, CdP against INDI", "§2.4.3",
+    RIG,
+    {"CdP": {"controller": "cdp"}, "CdP, Φ_n +10 %": {"controller": "cdp",
+                                                      "flow_belief_scale": 1.1},
+     "INDI": {"controller": "indi"}, "INDI, Φ_n +10 %": {"controller": "indi",
+                                                        "flow_belief_scale": 1.1}},
+    (Finding("INDI better than CdP at nominal (Fig. 2.7)",
+             "CdP's error between the steps over 3× INDI's",
+             _ratio("CdP", "INDI", "force_error_between_steps"),
+             lambda t: _m(t, "CdP", "force_error_between_steps")
+             > 3 * _m(t, "INDI", "force_error_between_steps")),
+     Finding("with a 10 % Φ_n offset CdP deteriorates (Fig. 2.8)", "CdP's error over 2×",
+             _ratio("CdP, Φ_n +10 %", "CdP", "force_error_between_steps"),
+             lambda t: _m(t, "CdP, Φ_n +10 %", "force_error_between_steps")
+             > 2 * _m(t, "CdP", "force_error_between_steps")),
+     Finding("… and INDI does not", "INDI's error changes by less than 10 %",
+             _ratio("INDI, Φ_n +10 %", "INDI", "force_error_between_steps"),
+             lambda t: _m(t, "INDI, Φ_n +10 %", "force_error_between_steps")
+             < 1.1 * _m(t, "INDI", "force_error_between_steps"))),
+    figure="force_error"))
+
+_add(Experiment(
+    "F2", "Circle, feedforward + PD outer loop, CdP against INDI", "§4.5.1",
+    PROFILE2, {"CdP": {"inner": "cdp"}, "INDI": {"inner": "indi"}},
+    (Finding("average RMS force error CdP 0.017, INDI 0.0035", "CdP over 3× INDI",
+             _values("force_error_rms", ("CdP", "INDI")),
+             lambda t: _m(t, "CdP", "force_error_rms") > 3 * _m(t, "INDI", "force_error_rms")),),
+    quick=QUICK2, figure="force_error"))
+
+_add(Experiment(
+    "F3", "Smallness of the perturbation δ (no noise)", "§4.5.2",
+    {**PROFILE2, "duration_s": 20.0, "quiet": True, "record_period_s": 2e-4,
+     "perturbation": True},
+    {"INDI": {}},
+    (Finding("RMS v = 1.1e7 Pa/s against RMS δ = 2.2e5 Pa/s", "RMS δ below 0.1 RMS v",
+             lambda t: f"v {_m(t, 'INDI', 'pseudo_control_rms_pa_s'):.2e}, "
+                       f"δ {_m(t, 'INDI', 'delta_rms_pa_s'):.2e} Pa/s",
+             lambda t: _m(t, "INDI", "delta_rms_pa_s")
+             < 0.1 * _m(t, "INDI", "pseudo_control_rms_pa_s")),),
+    quick={"duration_s": 17.0}))
+
+_add(Experiment(
+    "F4", "INDI at lower sample rates", "§4.5.2",
+    PROFILE2,
+    {"INDI 5000 Hz": {}, "INDI 2500 Hz": {"inner_period_s": 4e-4},
+     "INDI 1000 Hz": {"inner_period_s": 1e-3}, "INDI 500 Hz": {"inner_period_s": 2e-3},
+     "CdP 5000 Hz": {"inner": "cdp"}},
+    (Finding("2500 Hz barely changes INDI", "within 20 % of 5000 Hz",
+             _ratio("INDI 2500 Hz", "INDI 5000 Hz", "force_error_rms"),
+             lambda t: _m(t, "INDI 2500 Hz", "force_error_rms")
+             < 1.2 * _m(t, "INDI 5000 Hz", "force_error_rms")),
+     Finding("1000 and 500 Hz oscillate when stationary, still better than CdP in motion",
+             "every INDI rate below CdP's error",
+             _values("force_error_rms", ("INDI 1000 Hz", "INDI 500 Hz", "CdP 5000 Hz")),
+             lambda t: max(_m(t, k, "force_error_rms") for k in
+                           ("INDI 1000 Hz", "INDI 500 Hz")) < _m(t, "CdP 5000 Hz",
+                                                                "force_error_rms"))),
+    quick={**QUICK2, "levels": ("INDI 5000 Hz", "INDI 2500 Hz", "INDI 500 Hz", "CdP 5000 Hz")},
+    figure="force_error"))
+
+_add(Experiment(
+    "F5", "Pressure noise ×10 and a 0.01 bias", "§4.5.2",
+    PROFILE2,
+    {"INDI": {}, "INDI, noise ×10": {"noise_variance_scale": 10.0},
+     "INDI, bias 0.01": {"pressure_bias_fraction": 0.01}, "CdP": {"inner": "cdp"},
+     "CdP, noise ×10": {"inner": "cdp", "noise_variance_scale": 10.0}},
+    (Finding("a bias shifts INDI's error by a constant", "mean error of leg 1 shifted by "
+             "−0.01 (±20 %)",
+             lambda t: f"{_m(t, 'INDI, bias 0.01', 'force_error_mean_leg1') - _m(t, 'INDI', 'force_error_mean_leg1'):+.4f}",  # noqa: E501
+             lambda t: abs((_m(t, "INDI, bias 0.01", "force_error_mean_leg1")
+                            - _m(t, "INDI", "force_error_mean_leg1")) / -0.01 - 1) < 0.2),
+     Finding("with ten times the noise INDI still tracks", "INDI with noise ×10 below CdP",
+             _values("force_error_rms", ("INDI, noise ×10", "CdP")),
+             lambda t: _m(t, "INDI, noise ×10", "force_error_rms") < _m(t, "CdP",
+                                                                       "force_error_rms"))),
+    quick={**QUICK2, "levels": ("INDI", "INDI, bias 0.01", "INDI, noise ×10", "CdP")},
+    figure="force_error"))
+
+_PHI = {"1.0": 1.0, "1.1": 1.1, "1.3": 1.3, "1.5": 1.5}
+_add(Experiment(
+    "F6", "Believed Φ_n +10 … +50 %", "§4.5.3",
+    PROFILE2,
+    {f"{c} Φ_n ×{k}": {"inner": c.lower(), "flow_belief_scale": v}
+     for c in ("INDI", "CdP") for k, v in _PHI.items()},
+    (Finding("CdP's error large beyond 30 % (Fig. 4.17)", "CdP at +50 % over 5× nominal",
+             _ratio("CdP Φ_n ×1.5", "CdP Φ_n ×1.0", "force_error_rms"),
+             lambda t: _m(t, "CdP Φ_n ×1.5", "force_error_rms")
+             > 5 * _m(t, "CdP Φ_n ×1.0", "force_error_rms")),
+     Finding("INDI equivalent to nominal", "INDI at +50 % within 10 % of nominal",
+             _ratio("INDI Φ_n ×1.5", "INDI Φ_n ×1.0", "force_error_rms"),
+             lambda t: _m(t, "INDI Φ_n ×1.5", "force_error_rms")
+             < 1.1 * _m(t, "INDI Φ_n ×1.0", "force_error_rms"))),
+    quick={**QUICK2, "levels": ("INDI Φ_n ×1.0", "INDI Φ_n ×1.5", "CdP Φ_n ×1.0",
+                                "CdP Φ_n ×1.5")},
+    figure="force_error"))
+
+_add(Experiment(
+    "F7", "Supply pressure drops 20 % at t = 25 s", "§4.5.3",
+    {"profile": "profile2", "duration_s": 35.0, "metrics_start_s": 25.0},
+    {"INDI": {}, "INDI, drop": {"supply_drop_at_s": 25.0, "supply_drop_factor": 0.8},
+     "CdP": {"inner": "cdp"},
+     "CdP, drop": {"inner": "cdp", "supply_drop_at_s": 25.0, "supply_drop_factor": 0.8}},
+    (Finding("CdP degrades, INDI intact", "CdP's growth over 2× INDI's",
+             lambda t: f"CdP {_ratio('CdP, drop', 'CdP', 'force_error_rms')(t)}, "
+                       f"INDI {_ratio('INDI, drop', 'INDI', 'force_error_rms')(t)}",
+             lambda t: _m(t, "CdP, drop", "force_error_rms") / _m(t, "CdP", "force_error_rms")
+             > 2 * _m(t, "INDI, drop", "force_error_rms") / _m(t, "INDI",
+                                                               "force_error_rms")),),
+    quick={"duration_s": 29.0}, figure="force_error"))
+
+_add(Experiment(
+    "F8", "Heave, believed Ĝ_A −20 … +50 %", "§4.6.2",
+    HEAVE,
+    {f"{c} Ĝ ×{k}": {"inner": c.lower(), "flow_belief_scale": v}
+     for c in ("INDI", "CdP") for k, v in {"0.8": 0.8, "1.0": 1.0, "1.5": 1.5}.items()},
+    (Finding("INDI's RMS about 0.003 at every level; NDI 0.02 → 0.1 (Fig. 4.21)",
+             "INDI's spread below 2×; CdP over 3× worse at +50 %",
+             _values("force_error_rms", ("INDI Ĝ ×0.8", "INDI Ĝ ×1.5", "CdP Ĝ ×1.5")),
+             lambda t: _m(t, "INDI Ĝ ×1.5", "force_error_rms")
+             < 2 * _m(t, "INDI Ĝ ×0.8", "force_error_rms")
+             and _m(t, "CdP Ĝ ×1.5", "force_error_rms")
+             > 3 * _m(t, "CdP Ĝ ×1.0", "force_error_rms")),
+     Finding("ρ = max|e|/max|q̇|: INDI 0.0035 s nominal, 0.0036 s at +50 % (Table 4.1)",
+             "INDI's ρ below CdP's at every level",
+             _values("rho_s", ("INDI Ĝ ×1.0", "INDI Ĝ ×1.5", "CdP Ĝ ×1.0"), "{:.5f} s"),
+             lambda t: all(_m(t, f"INDI Ĝ ×{k}", "rho_s") < _m(t, f"CdP Ĝ ×{k}", "rho_s")
+                           for k in ("0.8", "1.0", "1.5")))),
+    quick={**QUICK_HEAVE, "levels": ("INDI Ĝ ×1.0", "INDI Ĝ ×1.5", "CdP Ĝ ×1.0",
+                                     "CdP Ĝ ×1.5")},
+    figure="force_error"))
+
+_add(Experiment(
+    "F9", "Circle with roll and pitch", "§4.6.3",
+    {"profile": "profile2_roll_pitch", "duration_s": 25.0, "metrics_start_s": 15.0},
+    {"INDI": {}, "INDI Φ_n ×1.5": {"flow_belief_scale": 1.5}, "CdP": {"inner": "cdp"},
+     "CdP Φ_n ×1.1": {"inner": "cdp", "flow_belief_scale": 1.1}},
+    (Finding("INDI 2.5 % max force error and 2.2 mm also at +50 %; NDI 10 % and 6.5 mm, "
+             "20 % and 11 mm at +10 %", "INDI's max leg error below CdP's at both levels",
+             _values("leg_error_max_m", ("INDI", "INDI Φ_n ×1.5", "CdP", "CdP Φ_n ×1.1"),
+                     "{:.2f} mm", 1e3),
+             lambda t: _m(t, "INDI Φ_n ×1.5", "leg_error_max_m")
+             < _m(t, "CdP", "leg_error_max_m")),),
+    quick={**QUICK2, "levels": ("INDI", "CdP")}, figure="force_error"))
+
+_add(Experiment(
+    "S4", "SISO INDI stability: α = Ĝ/G", "§4.3.2",
+    {**RIG, "controller": "indi", "duration_s": 0.5},
+    {f"α = {a}": {"alpha": a} for a in (0.45, 0.55, 1.0, 2.0)},
+    (Finding("stable iff α > 0.5 (H(z) = 1/(α + (1 − α) z⁻¹))",
+             "α = 0.45 over 10× the error of α = 1; 0.55 and 2 within 3×",
+             _values("force_error_between_steps", ("α = 0.45", "α = 0.55", "α = 2.0")),
+             lambda t: _m(t, "α = 0.45", "force_error_between_steps")
+             > 10 * _m(t, "α = 1.0", "force_error_between_steps")
+             and max(_m(t, "α = 0.55", "force_error_between_steps"),
+                     _m(t, "α = 2.0", "force_error_between_steps"))
+             < 3 * _m(t, "α = 1.0", "force_error_between_steps")),)))
+
+# ------------------------------------------------------------------ Chapter 5: outer loop
+_add(Experiment(
+    "O1", "Heave, dual INDI against feedforward + PD (both with the INDI inner loop)", "§5.5.3",
+    HEAVE, {"feedforward + PD": {"outer": "feedforward_pd"}, "dual INDI": {"outer": "indi"}},
+    (Finding("max z error 0.88 mm feedforward + PD, 0.76 mm dual INDI",
+             "dual INDI's max z error not above feedforward + PD's",
+             _values("z_error_max_m", ("feedforward + PD", "dual INDI"), "{:.3f} mm", 1e3),
+             lambda t: _m(t, "dual INDI", "z_error_max_m")
+             <= _m(t, "feedforward + PD", "z_error_max_m")),),
+    quick=QUICK_HEAVE, figure="z_error"))
+
+_add(Experiment(
+    "O2", "Pilots on board (221.7 kg, 410 kg), not in the controllers' model", "§5.5.4",
+    HEAVE,
+    {f"{c}, +{m} kg": {"outer": o, "plant_mass_add_kg": m}
+     for c, o in (("feedforward + PD", "feedforward_pd"), ("dual INDI", "indi"))
+     for m in (0.0, 221.7, 410.0)},
+    (Finding("+0.5 mm for feedforward + PD with 221.7 kg, over 1 mm more with 410 kg; INDI "
+             "intact", "feedforward + PD's max z error grows by more than dual INDI's",
+             lambda t: f"feedforward + PD +{1e3 * (_m(t, 'feedforward + PD, +410.0 kg', 'z_error_max_m') - _m(t, 'feedforward + PD, +0.0 kg', 'z_error_max_m')):.2f} mm, "  # noqa: E501
+                       f"dual INDI +{1e3 * (_m(t, 'dual INDI, +410.0 kg', 'z_error_max_m') - _m(t, 'dual INDI, +0.0 kg', 'z_error_max_m')):.2f} mm",  # noqa: E501
+             lambda t: _m(t, "feedforward + PD, +410.0 kg", "z_error_max_m")
+             - _m(t, "feedforward + PD, +0.0 kg", "z_error_max_m")
+             > _m(t, "dual INDI, +410.0 kg", "z_error_max_m")
+             - _m(t, "dual INDI, +0.0 kg", "z_error_max_m")),),
+    quick=QUICK_HEAVE, figure="z_error"))
+
+_MASS = {"−30 %": 0.7, "nominal": 1.0, "+50 %": 1.5}
+_add(Experiment(
+    "O3", "Believed platform mass −30 … +50 %", "§5.5.4",
+    HEAVE,
+    {f"{c}, mass {k}": {"outer": o, "mass_belief_scale": v}
+     for c, o in (("feedforward + PD", "feedforward_pd"), ("dual INDI", "indi"))
+     for k, v in _MASS.items()},
+    (Finding("feedforward + PD 0.56 mm RMS z nominal → over 5 mm at +50 % (Fig. 5.7)",
+             "over 3× at +50 %",
+             _ratio("feedforward + PD, mass +50 %", "feedforward + PD, mass nominal",
+                    "z_error_rms_m"),
+             lambda t: _m(t, "feedforward + PD, mass +50 %", "z_error_rms_m")
+             > 3 * _m(t, "feedforward + PD, mass nominal", "z_error_rms_m")),
+     Finding("dual INDI 0.42 mm nominal, 0.56 at −30 %, 0.46 at +50 %",
+             "dual INDI within 30 % of nominal at both ends",
+             _values("z_error_rms_m", tuple(f"dual INDI, mass {k}" for k in _MASS),
+                     "{:.3f} mm", 1e3),
+             lambda t: all(abs(_m(t, f"dual INDI, mass {k}", "z_error_rms_m")
+                               / _m(t, "dual INDI, mass nominal", "z_error_rms_m") - 1) < 0.3
+                           for k in ("−30 %", "+50 %")))),
+    quick=QUICK_HEAVE, figure="z_error"))
+
+_add(Experiment(
+    "O4", "Believed centre of gravity moved along body x", "§5.5.4",
+    HEAVE,
+    {f"{c}, {d:+.1f} m": {"outer": o, "cog_belief_offset_x_m": d}
+     for c, o in (("feedforward + PD", "feedforward_pd"), ("dual INDI", "indi"))
+     for d in (0.0, 0.2, 0.5)},
+    (Finding("max pitch error at 0.5 m: feedforward + PD about 0.005 rad, INDI 0.00017 rad",
+             "feedforward + PD over 10× dual INDI at 0.5 m",
+             _values("pitch_error_max_rad", ("feedforward + PD, +0.5 m", "dual INDI, +0.5 m"),
+                     "{:.2e} rad"),
+             lambda t: _m(t, "feedforward + PD, +0.5 m", "pitch_error_max_rad")
+             > 10 * _m(t, "dual INDI, +0.5 m", "pitch_error_max_rad")),),
+    quick={**QUICK_HEAVE, "levels": ("feedforward + PD, +0.5 m", "dual INDI, +0.5 m")},
+    figure="pitch_error"))
+
+_add(Experiment(
+    "O5", "Pressure-measurement offsets and the valve calibration", "§5.4.1, §5.5.2",
+    {**HEAVE, "outer": "indi"},
+    {"dual INDI": {}, "dual INDI, pressure offsets ≤ 30 %":
+        {"pressure_offsets_random_fraction": 0.3},
+     "spool offset 20 µm": {"profile": "hold", "profile_kwargs": {"duration_s": 5.0},
+                            "duration_s": 5.0, "metrics_start_s": 3.0, "spool_bias_m": 2e-5},
+     "spool offset 20 µm, calibrated": {"profile": "hold",
+                                        "profile_kwargs": {"duration_s": 5.0},
+                                        "duration_s": 5.0, "metrics_start_s": 3.0,
+                                        "spool_bias_m": 2e-5, "calibrate_valves": True}},
+    (Finding("random constant pressure offsets up to 30 %: no response at all",
+             "leg error within 5 %",
+             _ratio("dual INDI, pressure offsets ≤ 30 %", "dual INDI", "leg_error_rms_m"),
+             lambda t: abs(_m(t, "dual INDI, pressure offsets ≤ 30 %", "leg_error_rms_m")
+                           / _m(t, "dual INDI", "leg_error_rms_m") - 1) < 0.05),
+     Finding("a valve offset gives a stationary error; calibrated, about 1e-5 m",
+             "over 1 mm before, below 1e-4 m after",
+             _values("leg_error_max_m", ("spool offset 20 µm", "spool offset 20 µm, calibrated"),
+                     "{:.2e} m"),
+             lambda t: _m(t, "spool offset 20 µm", "leg_error_max_m") > 1e-3
+             and _m(t, "spool offset 20 µm, calibrated", "leg_error_max_m") < 1e-4)),
+    quick={"duration_s": 10.0, "metrics_start_s": 4.0}, figure="leg_error"))
+
+_add(Experiment(
+    "S5", "MIMO INDI stability: eigenvalues of Ĝ G⁻¹", "§5.3.2–5.3.3",
+    {"kind": "mimo"},
+    {"mass −30 %": {"mass_belief_scale": 0.7}, "mass +50 %": {"mass_belief_scale": 1.5},
+     "centre of gravity +1 m": {"cog_belief_offset_x_m": 1.0},
+     "smallest λ 0.45": {"kind": "engine", "actuator": "force_source", "inner": "passthrough",
+                         "outer": "indi", "outer_filter_hz": None,
+                         "outer_smallest_eigenvalue": 0.45, "profile": "profile1",
+                         "profile_kwargs": {"lead_in": False}, "duration_s": 3.0},
+     "smallest λ 0.55": {"kind": "engine", "actuator": "force_source", "inner": "passthrough",
+                         "outer": "indi", "outer_filter_hz": None,
+                         "outer_smallest_eigenvalue": 0.55, "profile": "profile1",
+                         "profile_kwargs": {"lead_in": False}, "duration_s": 3.0}},
+    (Finding("mass offsets −30 … +50 % give eigenvalues about 0.7–1.5",
+             "all within 0.7–1.7",
+             lambda t: f"{_m(t, 'mass +50 %', 'eigenvalue_min'):.2f}–"
+                       f"{_m(t, 'mass −30 %', 'eigenvalue_max'):.2f}",
+             lambda t: _m(t, "mass +50 %", "eigenvalue_min") > 0.7
+             and _m(t, "mass −30 %", "eigenvalue_max") < 1.7),
+     Finding("a ±1 m centre-of-gravity offset brings the smallest near 0.5",
+             "smallest between 0.5 and 0.6",
+             lambda t: f"{_m(t, 'centre of gravity +1 m', 'eigenvalue_min'):.3f}",
+             lambda t: 0.5 < _m(t, "centre of gravity +1 m", "eigenvalue_min") < 0.6),
+     Finding("Proposition 1: unstable below 0.5, stable above",
+             "the 0.45 run diverges, the 0.55 run finishes",
+             lambda t: f"0.45: {t.loc['smallest λ 0.45', 'status']}, "
+                       f"0.55: {t.loc['smallest λ 0.55', 'status']}",
+             lambda t: not _ok(t, "smallest λ 0.45") and _ok(t, "smallest λ 0.55")))))

@@ -1,0 +1,189 @@
+"""One run of an experiment, from its declarative settings to its metrics.
+
+A run is described by a flat mapping of plain values (``settings``), so that experiment
+definitions are data and a run can be shipped to any executor. :func:`execute` builds the
+scenario (or the single-actuator rig, or an analysis), runs it and returns its metrics.
+
+Settings of an engine run (``kind = "engine"``; every key optional):
+
+``profile`` (name in :data:`hydrohex.trajectories.PROFILES`), ``profile_kwargs`` (dict),
+``duration_s``, ``actuator``, ``valve``, ``line``, ``inner``, ``outer``, ``inner_period_s``,
+``record_period_s``, ``kp_n_m``, ``kd_n_s_m``, ``indi_kp_per_s`` (inner INDI gain),
+``indi_filter`` / ``indi_synchronise`` (H_t on / synchronised), ``cdp_reference_velocity``
+(the SRS variant), ``flow_belief_scale`` (believed Φ_n ×), ``mass_belief_scale``,
+``cog_belief_offset_x_m``, ``noise_variance_scale`` (× the nominal pressure noise),
+``quiet`` (no pressure noise nor quantisation), ``pressure_bias_fraction`` (of P_s, every
+leg), ``pressure_offsets_random_fraction`` (random per leg, of the static load pressure),
+``spool_bias_m``, ``calibrate_valves``, ``supply_drop_at_s`` / ``supply_drop_factor``,
+``seed``, ``metrics_start_s``, ``oscillation`` (also measure the dominant frequency),
+``perturbation`` (the δ/v of F3), ``plant_mass_add_kg`` (payload on the plant, not in the
+belief), ``outer_smallest_eigenvalue`` (Ĝ of the INDI motion loop scaled so that the
+smallest eigenvalue of Ĝ G⁻¹ at neutral is this), ``outer_filter_hz`` (its H_r; None: off).
+
+Rig runs (``kind = "rig"``, thesis §2.4.3): ``controller``, ``flow_belief_scale``,
+``period_s``, ``valve``, ``duration_s``, ``design_laps`` (the Chapter 2 valve),
+``theoretical`` (the Chapter 2 INDI), ``alpha`` (Ĝ = α G).
+Eigenvalue runs (``kind = "mimo"``): ``mass_belief_scale``, ``cog_belief_offset_x_m``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from hydrohex import trajectories
+from hydrohex.analysis import metrics
+from hydrohex.control.inner import CdpSettings, HydraulicBelief, IndiSettings
+from hydrohex.control.outer import IndiMotionSettings, believed_mechanics
+from hydrohex.parameters import MachineParameters, load_parameters, pack_mechanics
+
+KINDS = ("engine", "rig", "mimo")
+
+
+def _design_laps(machine: MachineParameters) -> MachineParameters:
+    spool = dataclasses.replace(machine.main_spool, underlap_1_m=2e-6, underlap_2_m=2e-6,
+                                underlap_3_m=2e-6, underlap_4_m=2e-6)
+    return dataclasses.replace(machine, main_spool=spool)
+
+
+def _sensors(machine: MachineParameters, s: dict) -> MachineParameters:
+    sensors = machine.sensors
+    changes = {}
+    if s.get("quiet"):
+        changes.update(load_pressure_noise_variance=0.0, load_pressure_quantisation_pa=0.0)
+    if "noise_variance_scale" in s:
+        changes["load_pressure_noise_variance"] = (sensors.load_pressure_noise_variance
+                                                   * float(s["noise_variance_scale"]))
+    p_s = machine.supply.supply_pressure_pa - machine.supply.return_pressure_pa
+    bias = np.full(6, float(s.get("pressure_bias_fraction", 0.0)) * p_s)
+    if "pressure_offsets_random_fraction" in s:
+        from hydrohex.mechanics import inverse_dynamics
+
+        static = inverse_dynamics(np.zeros(6), np.zeros(6), np.zeros(6),
+                                  pack_mechanics(machine)) / machine.actuator.piston_area_m2
+        rng = np.random.default_rng(int(s.get("seed", 0)) + 1)
+        fraction = float(s["pressure_offsets_random_fraction"])
+        bias = bias + rng.uniform(-fraction, fraction, 6) * static
+    if np.any(bias != 0.0):
+        changes["load_pressure_bias_pa"] = tuple(bias)
+    if "spool_bias_m" in s:
+        changes["spool_position_bias_m"] = s["spool_bias_m"]
+    if not changes:
+        return machine
+    return dataclasses.replace(machine, sensors=dataclasses.replace(sensors, **changes))
+
+
+def build_scenario(settings: dict, machine: MachineParameters | None = None):
+    """The :class:`~hydrohex.simulation.Scenario` of an engine run's settings."""
+    from hydrohex.simulation import Scenario
+    from hydrohex.simulation.plant import SupplyProfile
+
+    s = settings
+    truth = machine or load_parameters()
+    plant = _sensors(truth, s)
+    if "plant_mass_add_kg" in s:  # payload on the real platform (O2), not in the belief
+        added = 1.0 + float(s["plant_mass_add_kg"]) / truth.platform.mass_kg
+        plant = believed_mechanics(plant, mass_scale=added)
+    belief = believed_mechanics(truth, mass_scale=float(s.get("mass_belief_scale", 1.0)),
+                                cog_offset_m=(float(s.get("cog_belief_offset_x_m", 0.0)),
+                                              0.0, 0.0))
+    hydraulic_belief = HydraulicBelief.from_machine(truth).scaled(
+        flow_nominal_m3_s=float(s.get("flow_belief_scale", 1.0)))
+    indi = IndiSettings(kp_per_s=float(s.get("indi_kp_per_s", 80.0)),
+                        filter_pressure=bool(s.get("indi_filter", True)),
+                        synchronise=bool(s.get("indi_synchronise", True)))
+    supply = (SupplyProfile.step(float(s["supply_drop_at_s"]), float(s["supply_drop_factor"]))
+              if "supply_drop_at_s" in s else SupplyProfile())
+    kwargs = {k: s[k] for k in ("kp_n_m", "kd_n_s_m", "inner_period_s", "record_period_s",
+                                "valve", "line") if k in s}
+    if "outer_smallest_eigenvalue" in s or "outer_filter_hz" in s:
+        scale = 1.0
+        if "outer_smallest_eigenvalue" in s:  # Ĝ scaled so that min λ(Ĝ G⁻¹) is this
+            from hydrohex.analysis import mimo
+
+            lam = mimo.mismatch_eigenvalues(plant, belief, np.zeros(6)).values.real.min()
+            scale = float(s["outer_smallest_eigenvalue"]) / lam
+        kwargs["indi_motion"] = IndiMotionSettings(gain_scale=scale,
+                                                   filter_hz=s.get("outer_filter_hz", 10.0))
+    trajectory = trajectories.make_trajectory(s.get("profile", "profile2"),
+                                              **s.get("profile_kwargs", {}))
+    return Scenario(machine=plant, belief=belief, trajectory=trajectory,
+                    duration_s=s.get("duration_s"), actuator=s.get("actuator", "hydraulic"),
+                    inner_controller=s.get("inner", "indi"),
+                    outer_controller=s.get("outer", "feedforward_pd"),
+                    hydraulic_belief=hydraulic_belief, indi=indi,
+                    cdp=CdpSettings(reference_velocity=bool(s.get("cdp_reference_velocity"))),
+                    supply=supply, seed=int(s.get("seed", 0)), **kwargs)
+
+
+def _engine(settings: dict, machine: MachineParameters | None):
+    from hydrohex.simulation import calibrate_valve_offsets, simulate
+
+    scn = build_scenario(settings, machine)
+    if settings.get("calibrate_valves"):
+        scn = dataclasses.replace(scn, valve_offsets=calibrate_valve_offsets(scn).offsets)
+    ds = simulate(scn)
+    start = float(settings.get("metrics_start_s", 0.0))
+    truth = scn.machine
+    scale = truth.actuator.piston_area_m2 * (truth.supply.supply_pressure_pa
+                                             - truth.supply.return_pressure_pa)
+    out = {}
+    if scn.actuator == "hydraulic":
+        out.update(metrics.force_errors(ds, scale, start))
+    out.update(metrics.leg_errors(ds, start))
+    out.update(metrics.cartesian_errors(ds, pack_mechanics(truth), start))
+    out["rho_s"] = metrics.rho(ds, start)
+    if settings.get("perturbation"):
+        out.update(metrics.perturbation_ratio(ds, scn.hydraulic_belief,
+                                              truth.stroke.neutral_length_m, start))
+    if settings.get("oscillation"):
+        out.update(metrics.dominant_frequency(ds, start_s=start))
+    return out, ds
+
+
+def _rig(settings: dict, machine: MachineParameters | None):
+    from hydrohex.simulation.rig import normalised_force_error_rms, simulate_rig
+
+    s = settings
+    truth = machine or load_parameters()
+    if s.get("design_laps", True):
+        truth = _design_laps(truth)
+    nominal = HydraulicBelief.from_machine(truth)
+    belief = nominal.scaled(flow_nominal_m3_s=float(s.get("flow_belief_scale", 1.0)))
+    indi = (IndiSettings(kp_per_s=120.0, use_spool_measurement=False, filter_pressure=False)
+            if s.get("theoretical", True) else IndiSettings(kp_per_s=120.0))
+    indi = dataclasses.replace(indi, gain_scale=float(s.get("alpha", 1.0)))
+    ds = simulate_rig(truth, s.get("controller", "indi"), belief=belief, indi=indi,
+                      valve=s.get("valve", "ideal"), duration_s=float(s.get("duration_s", 2.0)),
+                      period_s=float(s.get("period_s", 2e-4)))
+    # 5 time constants of the nominal CdP loop (eq. 3.36), the slower of the two
+    b = nominal
+    c_m = b.bulk_modulus_pa / (b.piston_area_m2 * b.half_stroke_m + b.dead_volume_1_m3)
+    settle = 5 * b.supply_pressure_pa / (2 * c_m * 0.5 * b.flow_nominal_m3_s)
+    return {"force_error_rms": normalised_force_error_rms(ds),
+            "force_error_between_steps": normalised_force_error_rms(ds, settle_s=settle)}, ds
+
+
+def _mimo(settings: dict, machine: MachineParameters | None):
+    from hydrohex.analysis import mimo
+
+    truth = machine or load_parameters()
+    belief = believed_mechanics(
+        truth, mass_scale=float(settings.get("mass_belief_scale", 1.0)),
+        cog_offset_m=(float(settings.get("cog_belief_offset_x_m", 0.0)), 0.0, 0.0))
+    lam = mimo.mismatch_eigenvalues(truth, belief, np.zeros(6)).values.real
+    return {"eigenvalue_min": float(lam.min()), "eigenvalue_max": float(lam.max())}, None
+
+
+def execute(settings: dict, machine: MachineParameters | None = None):
+    """Run one experiment run; returns ``(metrics, dataset or None)``."""
+    kind = settings.get("kind", "engine")
+    if kind not in KINDS:
+        raise ValueError(f"kind = {kind!r}: unknown; valid: {', '.join(KINDS)}")
+    values, ds = {"engine": _engine, "rig": _rig, "mimo": _mimo}[kind](settings, machine)
+    bad = [k for k, v in values.items() if not math.isfinite(v)]
+    if bad:
+        raise RuntimeError(f"metrics {', '.join(bad)} are not finite")
+    return values, ds

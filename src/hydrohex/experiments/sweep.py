@@ -1,0 +1,149 @@
+"""Sweeps: experiment runs as independent tasks on any ``concurrent.futures.Executor``.
+
+Each run writes its own results as it finishes, atomically (written to a temporary name,
+then renamed): ``runs/<run id>.parquet`` (one row: the metrics, or the error of a failed
+run) and ``runs/<run id>.nc`` (the run's signals, decimated). A killed sweep therefore
+loses only the runs in flight; ``resume=True`` skips every run already written, so none is
+done twice. The executor is a local process pool by default; a ``dask.distributed`` client
+(``Client(...).get_executor()``) runs the same tasks on a cluster.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import time
+import traceback
+from collections.abc import Iterable
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+STORE_PERIOD_S = 5e-3  # the stored signals' sample period
+STORE_TAIL_S = 1.0  # runs recorded faster than 1 kHz keep only their last second, unthinned
+STORED = ("force", "force_ref", "pose", "pose_ref", "jack_length", "jack_length_ref",
+          "load_pressure", "position")
+
+
+@dataclass(frozen=True)
+class Task:
+    """One run: which experiment and level, the repetition, its settings."""
+
+    experiment: str
+    level: str
+    repetition: int
+    settings: dict
+
+    @property
+    def run_id(self) -> str:
+        slug = re.sub(r"[^A-Za-z0-9.+-]+", "_", self.level).strip("_")
+        return f"{self.experiment}__{slug}__r{self.repetition}"
+
+
+def tasks_of(experiments: Iterable, quick: bool = False) -> list[Task]:
+    """The tasks of the given :class:`~hydrohex.experiments.definitions.Experiment` s."""
+    return [Task(e.key, level, rep, settings) for e in experiments
+            for level, rep, settings in e.runs(quick)]
+
+
+def _atomic(path: Path, write) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    write(tmp)
+    os.replace(tmp, path)
+
+
+def _store(ds, path: Path) -> None:
+    ds = ds[[v for v in STORED if v in ds]]
+    period = float(ds.time[1] - ds.time[0]) if ds.sizes["time"] > 1 else STORE_PERIOD_S
+    if period < 1e-3:
+        ds = ds.sel(time=slice(float(ds.time[-1]) - STORE_TAIL_S, None))
+    else:
+        ds = ds.isel(time=slice(None, None, max(1, round(STORE_PERIOD_S / period))))
+    ds.attrs = {k: v for k, v in ds.attrs.items() if isinstance(v, str | int | float)}
+    _atomic(path, lambda p: ds.to_netcdf(p))
+
+
+def run_task(task: Task, out_dir: str) -> dict:
+    """Execute one task and write its row (and signals); returns the row. Never raises for
+    a failing run: the error is the row's ``error``."""
+    from hydrohex.experiments.runs import execute
+
+    runs = Path(out_dir) / "runs"
+    row = {"experiment": task.experiment, "level": task.level,
+           "repetition": task.repetition, "run_id": task.run_id, "pid": os.getpid()}
+    start = time.perf_counter()
+    try:
+        values, ds = execute(task.settings)
+        row.update(status="ok", error="", **values)
+        if ds is not None:
+            _store(ds, runs / f"{task.run_id}.nc")
+    except Exception as exc:  # a failed run is a result too
+        last = traceback.extract_tb(exc.__traceback__)[-1]
+        row.update(status="failed", error=f"{type(exc).__name__}: {exc} ({last.name})")
+    row["wall_s"] = time.perf_counter() - start
+    frame = pd.DataFrame([row])
+    _atomic(runs / f"{task.run_id}.parquet", lambda p: frame.to_parquet(p, index=False))
+    return row
+
+
+def done_ids(out_dir: str | Path) -> set[str]:
+    """Run ids whose rows are written in ``out_dir``."""
+    return {p.stem for p in (Path(out_dir) / "runs").glob("*.parquet")}
+
+
+def read_table(out_dir: str | Path, tasks: Iterable[Task] | None = None) -> pd.DataFrame:
+    """All rows written in ``out_dir`` (of ``tasks`` only, when given)."""
+    files = sorted((Path(out_dir) / "runs").glob("*.parquet"))
+    if tasks is not None:
+        wanted = {t.run_id for t in tasks}
+        files = [f for f in files if f.stem in wanted]
+    if not files:
+        return pd.DataFrame()
+    return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+
+
+def run_sweep(tasks: list[Task], out_dir: str | Path, executor: Executor | None = None, *,
+              workers: int | None = None, resume: bool = False,
+              progress: bool = True) -> pd.DataFrame:
+    """Run ``tasks`` (skipping those already done with ``resume``) and return their table,
+    also written to ``out_dir/metrics.parquet``."""
+    out = Path(out_dir)
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    done = done_ids(out) if resume else set()
+    if not resume:
+        for t in tasks:
+            for suffix in (".parquet", ".nc"):
+                (out / "runs" / f"{t.run_id}{suffix}").unlink(missing_ok=True)
+    pending = [t for t in tasks if t.run_id not in done]
+    own = executor is None and len(pending) > 0
+    if own:
+        import multiprocessing
+
+        executor = ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1,
+                                                       len(pending)),
+                                       mp_context=multiprocessing.get_context("spawn"))
+    try:
+        _drive(executor, pending, str(out), len(tasks) - len(pending), len(tasks), progress)
+    finally:
+        if own:
+            executor.shutdown()
+    table = read_table(out, tasks)
+    _atomic(out / "metrics.parquet", lambda p: table.to_parquet(p, index=False))
+    return table
+
+
+def _drive(executor, pending, out, skipped, total, progress) -> None:
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                               TimeRemainingColumn)
+
+    columns = (TextColumn("[bold]sweep"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("{task.fields[failed]} failed"), TimeRemainingColumn())
+    with Progress(*columns, disable=not progress, transient=False) as bar:
+        job = bar.add_task("runs", total=total, completed=skipped, failed=0)
+        failed = 0
+        futures = [executor.submit(run_task, t, out) for t in pending]
+        for future in as_completed(futures):
+            failed += future.result()["status"] != "ok"
+            bar.update(job, advance=1, failed=failed)
