@@ -17,8 +17,9 @@ def _after(ds: xr.Dataset, name: str, start_s: float) -> np.ndarray:
 
 
 def force_errors(ds: xr.Dataset, scale_n: float, start_s: float = 0.0) -> dict:
-    """(F − F_ref) / ``scale_n``, with ``scale_n`` = A_p P_s (§4.5.1): RMS per leg averaged over the legs (the thesis's "average
-    RMS", §4.5.1), RMS and maximum of leg 1, and the maximum over all legs."""
+    """(F − F_ref) / ``scale_n``, ``scale_n`` = A_p P_s: the RMS per leg averaged over the
+    legs (the thesis's "average RMS", §4.5.1), RMS and signed mean of leg 1, and the
+    maximum over all legs."""
     e = (_after(ds, "force", start_s) - _after(ds, "force_ref", start_s)) / scale_n
     rms = np.sqrt(np.mean(e ** 2, axis=0))
     return {"force_error_rms": float(rms.mean()), "force_error_rms_leg1": float(rms[0]),

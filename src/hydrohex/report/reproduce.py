@@ -19,6 +19,7 @@ import pandas as pd
 
 from hydrohex.experiments import EXPERIMENTS, Experiment, read_table, run_sweep, tasks_of
 
+
 def level_table(rows: pd.DataFrame, experiment: Experiment) -> pd.DataFrame:
     """One row per level: the mean of every metric over its repetitions, and ``status``
     (``ok``, or the first error of a failed repetition)."""
