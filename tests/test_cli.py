@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import xarray as xr
 
 from hydrohex.cli import main
@@ -18,7 +19,9 @@ def test_run_writes_dataset_figure_and_metrics(tmp_path, capsys):
     with xr.open_dataset(out / "run.nc") as ds:
         assert float(ds.time[-1]) > 1.9
     assert (out / "tracking_errors.png").stat().st_size > 10_000
-    assert (out / "metrics.csv").read_text().startswith(",value")
+    # the flagship: dual INDI with feedforward + PD beside it, both in the table
+    assert (out / "metrics.csv").read_text().startswith(",indi,feedforward_pd")
+    assert (out / "run_feedforward_pd.nc").exists()
 
 
 def test_bad_parameter_file_is_one_line_error(tmp_path, capsys):
@@ -41,12 +44,12 @@ def test_unknown_actuator_lists_valid_names(tmp_path, capsys):
 
 def test_hydraulic_run_with_indi_reports_the_hydraulics(tmp_path, capsys):
     code = main(["run", "--profile", "profile1", "--duration", "1", "--actuator", "hydraulic",
-                 "--inner", "indi", "--outer", "indi", "--output", str(tmp_path),
-                 "--no-progress"])
+                 "--inner", "indi", "--outer", "indi", "--compare-with", "none",
+                 "--output", str(tmp_path), "--no-progress"])
     assert code == 0
     printed = capsys.readouterr().out
     assert "max |load pressure|" in printed and "indi inner loop" in printed
-    assert "indi at 1000 Hz" in " ".join(printed.split())  # rich wraps long lines
+    assert "outer loop indi at 1000 Hz" in " ".join(printed.split())  # rich wraps lines
     with xr.open_dataset(tmp_path / "run.nc") as ds:
         assert ds.attrs["inner_controller"] == "indi"
         assert ds.attrs["outer_controller"] == "indi"
@@ -56,3 +59,66 @@ def test_hydraulic_run_with_indi_reports_the_hydraulics(tmp_path, capsys):
 def test_unknown_outer_controller_lists_valid_names(tmp_path, capsys):
     assert main(["run", "--outer", "lqr", "--output", str(tmp_path)]) == 2
     assert "valid: computed_torque, feedforward_pd, indi" in capsys.readouterr().err
+
+
+def _scenario(tmp_path, text):
+    path = tmp_path / "scenario.toml"
+    path.write_text(text)
+    return ["run", "--scenario", str(path), "--output", str(tmp_path), "--no-progress"]
+
+
+@pytest.mark.parametrize(("text", "names"), [
+    ('valve = "magic"', ("valve = 'magic'", "valid: ideal, second_order, three_stage")),
+    ("duration = 5.0", ("'duration'", "duration_s")),
+    ("inner_period_s = -2e-4", ("inner_period_s", "positive number")),
+    ('profile = "profile1"\nprofile_kwargs = {amplitude_m = 2.0}', ("trajectory refused", "jack length")),
+    ("this is not toml", ("not valid TOML",)),
+])
+def test_bad_scenario_files_give_one_line_naming_the_key(tmp_path, capsys, text, names):
+    assert main(_scenario(tmp_path, text)) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("hydrohex: error:") and "\n" not in err
+    for name in names:
+        assert name in err
+
+
+def test_scenario_file_runs(tmp_path, capsys):
+    text = 'profile = "profile1"\nduration_s = 1.0\nactuator = "force_source"\n' \
+           'outer = "computed_torque"\n'
+    assert main(_scenario(tmp_path, text)) == 0
+    assert "computed_torque" in capsys.readouterr().out
+
+
+def test_every_command_has_help_with_an_example(capsys):
+    for command in ("run", "experiment", "sweep", "reproduce", "analyze", "params"):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        assert "example:" in capsys.readouterr().out
+
+
+def test_params_show_and_check(tmp_path, capsys):
+    assert main(["params", "show"]) == 0
+    assert "piston_area_m2" in capsys.readouterr().out
+    assert main(["params", "check", "srs"]) == 0
+    assert "valid parameter set" in capsys.readouterr().out
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[geometry]\n")
+    assert main(["params", "check", str(bad)]) == 2
+
+
+def test_analyze_commands(tmp_path, capsys):
+    assert main(["analyze", "eigenvalues", "--cog-offset-x", "1.0"]) == 0
+    assert "Proposition 1 (all > 0.5): holds" in capsys.readouterr().out
+    assert main(["analyze", "map", "--poses", "20", "--output", str(tmp_path)]) == 0
+    assert (tmp_path / "eigenvalue_map.csv").exists()
+    assert main(["analyze", "indi", "--alpha", "0.45"]) == 0
+    assert "unstable" in capsys.readouterr().out
+
+
+def test_experiment_command_judges_the_findings(tmp_path, capsys):
+    assert main(["experiment", "S5", "--output", str(tmp_path), "--workers", "1",
+                 "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "Proposition 1" in out and ": yes" in out
+    assert main(["experiment", "X9", "--output", str(tmp_path)]) == 2
+    assert "valid: M1" in capsys.readouterr().err

@@ -1,8 +1,6 @@
-"""The ``hydrohex`` command line.
+"""The ``hydrohex`` command line: run, experiment, sweep, reproduce, analyze, params.
 
-``hydrohex run`` runs a closed-loop scenario (by default the SRS on motion profile 2 with
-its lead-in), shows progress, prints the tracking errors and writes the dataset (NetCDF)
-and a figure of the errors to an output folder.
+Every error ends in one line ``hydrohex: error: …`` naming what is wrong, and exit code 2.
 """
 
 from __future__ import annotations
@@ -10,98 +8,345 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+import tomllib
 from pathlib import Path
 
-from hydrohex import trajectories
+FLAGSHIP = {"profile": "profile2_roll_pitch", "actuator": "hydraulic", "inner": "indi",
+            "outer": "indi", "compare_with": "feedforward_pd"}
+
+EXAMPLES = {
+    "run": "hydrohex run                      # the flagship: dual INDI beside feedforward + PD\n"
+           "  hydrohex run --profile profile1 --duration 20 --outer computed_torque\n"
+           "  hydrohex run --scenario my_scenario.toml",
+    "experiment": "hydrohex experiment F6 --quick",
+    "sweep": "hydrohex sweep F6 --repetitions 10 --workers 2 --resume\n"
+             "  hydrohex sweep O3 --scheduler tcp://10.0.0.5:8786",
+    "reproduce": "hydrohex reproduce --quick --output report",
+    "analyze": "hydrohex analyze eigenvalues --mass-scale 1.5\n"
+               "  hydrohex analyze map --poses 300\n"
+               "  hydrohex analyze indi --alpha 0.55",
+    "params": "hydrohex params show\n  hydrohex params check my_machine.toml",
+}
+
+
+def _sub(sub, name: str, text: str) -> argparse.ArgumentParser:
+    return sub.add_parser(name, help=text, description=text,
+                          epilog=f"example:\n  {EXAMPLES[name]}",
+                          formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
+def _sweep_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--quick", action="store_true", help="shorter runs, fewer levels")
+    p.add_argument("--output", type=Path, default=None, metavar="DIR", help="output folder")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="local worker processes (default: one per core)")
+    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                   help="run on a dask.distributed cluster instead of local processes")
+    p.add_argument("--resume", action="store_true", help="skip the runs already written")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
 def _build_parser() -> argparse.ArgumentParser:
+    from hydrohex import trajectories
+
     parser = argparse.ArgumentParser(
         prog="hydrohex",
-        description="Simulation and control of hydraulic hexapods (default: the SRS).")
+        description="Simulation and sensor-based control (INDI) of hydraulic hexapods "
+                    "(default machine: the SIMONA Research Simulator).")
     sub = parser.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="run a closed-loop scenario and report its tracking",
-                         description="Run a closed-loop scenario and report its tracking.")
-    run.add_argument("--profile", default="profile2", choices=sorted(trajectories.PROFILES),
-                     help="reference trajectory (default: profile2, with the lead-in)")
+
+    run = _sub(sub, "run", "run a closed-loop scenario and report its tracking")
+    run.add_argument("--scenario", type=Path, default=None, metavar="TOML",
+                     help="scenario file (its keys: see docs/user_guide.md); default: the "
+                          "full SRS on profile 2 with roll and pitch, dual INDI, with "
+                          "feedforward + PD run beside it")
+    run.add_argument("--profile", choices=sorted(trajectories.PROFILES), default=None,
+                     help="reference trajectory")
     run.add_argument("--duration", type=float, default=None, metavar="S",
                      help="simulated time in s (default: the profile's own duration)")
-    run.add_argument("--params", default="srs", metavar="TOML",
-                     help="parameter set: 'srs' or a path to a TOML file (default: srs)")
-    run.add_argument("--actuator", default="force_source",
-                     help="actuator block: force_source | hydraulic (default: force_source)")
-    run.add_argument("--valve", default="second_order",
-                     help="servo-valve of hydraulic legs: ideal | second_order | three_stage")
-    run.add_argument("--line", default="modal", help="transmission lines: none | modal")
-    run.add_argument("--line-modes", type=int, default=1, metavar="N",
-                     help="modes of each modal line (default 1, as the thesis)")
-    run.add_argument("--inner", default=None, metavar="CONTROLLER",
-                     help="inner force controller of hydraulic legs: indi | cdp | pid | "
-                          "pressure_p (default: pressure_p)")
-    run.add_argument("--outer", default="feedforward_pd", metavar="CONTROLLER",
-                     help="outer motion controller: feedforward_pd | indi | computed_torque "
-                          "(default: feedforward_pd)")
-    run.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
-    run.add_argument("--mechanics", default="full", help="plant mechanics: full | legless")
-    run.add_argument("--plant-step", type=float, default=2e-4, metavar="S",
-                     help="plant integration step in s (default 2e-4)")
+    run.add_argument("--params", default=None, metavar="TOML",
+                     help="parameter set: 'srs' or a path to a TOML file")
+    for name, text in (("actuator", "force_source | hydraulic"),
+                       ("valve", "ideal | second_order | three_stage"),
+                       ("line", "none | modal"), ("inner", "indi | cdp | pid | pressure_p"),
+                       ("outer", "indi | feedforward_pd | computed_torque"),
+                       ("compare-with", "a second outer controller run beside, or 'none'")):
+        run.add_argument(f"--{name}", default=None, help=text)
+    run.add_argument("--seed", type=int, default=None, help="seed of the sensor noise")
     run.add_argument("--output", type=Path, default=None, metavar="DIR",
                      help="output folder (default: hydrohex-output/<profile>)")
     run.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+    exp = _sub(sub, "experiment", "run one experiment of the thesis and judge its findings")
+    exp.add_argument("key", help="M1 … M3, F1 … F9, O1 … O5, S4, S5")
+    _sweep_options(exp)
+
+    sw = _sub(sub, "sweep", "run an experiment's levels × repetitions (robustness sweep)")
+    sw.add_argument("key", help="the experiment whose levels are swept")
+    sw.add_argument("--repetitions", type=int, default=None, metavar="N",
+                    help="runs per level, each with its own noise seed")
+    _sweep_options(sw)
+
+    rep = _sub(sub, "reproduce", "run every experiment and write the report (HTML, Markdown)")
+    _sweep_options(rep)
+
+    an = _sub(sub, "analyze", "stability analysis: eigenvalues, workspace map, SISO INDI")
+    an.add_argument("what", choices=("eigenvalues", "map", "indi"))
+    an.add_argument("--mass-scale", type=float, default=1.0, help="believed mass ×")
+    an.add_argument("--cog-offset-x", type=float, default=0.0, metavar="M",
+                    help="believed centre of gravity moved along body x (m)")
+    an.add_argument("--poses", type=int, default=200, help="poses of the workspace map")
+    an.add_argument("--alpha", type=float, default=1.0, help="α = Ĝ/G of the SISO loop")
+    an.add_argument("--output", type=Path, default=Path("hydrohex-output"), metavar="DIR")
+
+    pa = _sub(sub, "params", "print or validate a parameter file")
+    pa.add_argument("action", choices=("show", "check"))
+    pa.add_argument("source", nargs="?", default="srs", help="'srs' or a TOML file")
     return parser
+
+
+# ---------------------------------------------------------------------------- run
+
+def _settings(args: argparse.Namespace) -> dict:
+    from hydrohex.experiments.runs import check_settings
+
+    if args.scenario is not None:
+        try:
+            settings = tomllib.loads(args.scenario.read_text())
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"{args.scenario}: not valid TOML: {exc}") from None
+        where = str(args.scenario)
+    else:
+        settings, where = dict(FLAGSHIP), "scenario"
+    given = {"profile": args.profile, "duration_s": args.duration, "params": args.params,
+             "actuator": args.actuator, "valve": args.valve, "line": args.line,
+             "inner": args.inner, "outer": args.outer, "compare_with": args.compare_with,
+             "seed": args.seed}
+    settings.update({k: v for k, v in given.items() if v is not None})
+    if settings.get("actuator") == "force_source":
+        settings["inner"] = "passthrough"
+    if settings.get("compare_with") == "none":
+        settings.pop("compare_with")
+    return check_settings(settings, where)
 
 
 def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    from hydrohex.parameters import load_parameters, pack_mechanics
+    from hydrohex.analysis import metrics
+    from hydrohex.experiments.runs import build_scenario
+    from hydrohex.parameters import pack_mechanics
     from hydrohex.report.figures import tracking_error_figure
-    from hydrohex.simulation import Scenario, simulate, tracking_metrics
+    from hydrohex.simulation import simulate, tracking_metrics
 
     console = Console()
-    machine = load_parameters(args.params)
-    scn = Scenario(machine=machine, trajectory=trajectories.make_trajectory(args.profile),
-                   duration_s=args.duration, plant_period_s=args.plant_step,
-                   actuator=args.actuator, mechanics=args.mechanics, valve=args.valve,
-                   line=args.line, line_modes=args.line_modes, seed=args.seed,
-                   inner_controller=args.inner, outer_controller=args.outer)
-    out = args.output if args.output is not None else Path("hydrohex-output") / args.profile
+    settings = _settings(args)
+    outers = [settings.get("outer", "feedforward_pd")]
+    if settings.get("compare_with"):
+        outers.append(settings["compare_with"])
+    scns = [build_scenario({**{k: v for k, v in settings.items() if k != "compare_with"},
+                            "outer": o}) for o in outers]
+    scn = scns[0]
+    out = args.output or Path("hydrohex-output") / scn.trajectory.name
     out.mkdir(parents=True, exist_ok=True)
     legs = (f"hydraulic legs ({scn.valve} valves, lines {scn.line}), {scn.inner_controller} "
             f"inner loop at {1 / scn.inner_period_s:.0f} Hz" if scn.actuator == "hydraulic"
             else "force-source legs")
-    console.print(f"[bold]hydrohex run[/]: {machine.name} on {args.profile}, "
-                  f"{scn.end_s:.1f} s simulated, plant step {scn.plant_period_s * 1e3:.2f} ms, "
-                  f"{legs}, {scn.outer_controller} at {1 / scn.outer_period_s:.0f} Hz")
-    wall = time.perf_counter()
-    ds = simulate(scn, progress=not args.no_progress)
-    wall = time.perf_counter() - wall
-    mech = pack_mechanics(machine)
-    metrics = tracking_metrics(ds, mech)
-
-    table = Table(title="tracking errors (whole run; Cartesian pose from forward kinematics)")
+    console.print(f"[bold]hydrohex run[/]: {scn.machine.name} on {scn.trajectory.name}, "
+                  f"{scn.end_s:.1f} s simulated, {legs}; outer loop "
+                  f"{' against '.join(outers)} at {1 / scn.outer_period_s:.0f} Hz")
+    mech = pack_mechanics(scn.machine)
+    scale = (scn.machine.actuator.piston_area_m2 * (scn.machine.supply.supply_pressure_pa
+                                                    - scn.machine.supply.return_pressure_pa)
+             if scn.actuator == "hydraulic" else None)
+    results, walls = {}, {}
+    for name, s in zip(outers, scns, strict=True):
+        wall = time.perf_counter()
+        ds = simulate(s, progress=not args.no_progress)
+        walls[name] = time.perf_counter() - wall
+        m = tracking_metrics(ds, mech)
+        if scale is not None:
+            m["force_error_rms"] = metrics.force_errors(ds, scale)["force_error_rms"]
+        results[name] = (ds, m)
+        suffix = "" if name == outers[0] else f"_{name}"
+        ds.to_netcdf(out / f"run{suffix}.nc")
+    table = Table(title="tracking errors (whole run; Cartesian pose by forward kinematics)")
     table.add_column("quantity")
-    table.add_column("value", justify="right")
-    table.add_row("max leg position error", f"{metrics.leg_error_max_m * 1e3:.4f} mm")
-    table.add_row("RMS leg position error", f"{metrics.leg_error_rms_m * 1e3:.4f} mm")
-    table.add_row("max Cartesian position error", f"{metrics.position_error_max_m * 1e3:.4f} mm")
-    table.add_row("max attitude error", f"{metrics.attitude_error_max_rad * 1e3:.4f} mrad")
+    for name in outers:
+        table.add_column(name, justify="right")
+    rows = [("max leg position error", "leg_error_max_m", 1e3, "mm"),
+            ("RMS leg position error", "leg_error_rms_m", 1e3, "mm"),
+            ("max Cartesian position error", "position_error_max_m", 1e3, "mm"),
+            ("max attitude error", "attitude_error_max_rad", 1e3, "mrad")]
+    if scale is not None:
+        rows.append(("RMS force error / (A_p P_s)", "force_error_rms", 1.0, ""))
+    for label, key, k, unit in rows:
+        table.add_row(label, *(f"{k * results[n][1][key]:.4f} {unit}" for n in outers))
+    ds = results[outers[0]][0]
     if scn.actuator == "hydraulic":
-        table.add_row("max |load pressure|", f"{float(abs(ds.load_pressure).max()) / 1e5:.1f} bar")
-        table.add_row("cavitation (floored pressures)", f"{int(ds.cavitation_count.sum())}")
-        table.add_row("time in end-stop buffers", f"{float(ds.end_stop_time.sum()):.3f} s")
-        table.add_row("sub-steps per plant step", f"plant {ds.attrs['plant_substeps']}, "
-                      f"valve {ds.attrs['valve_substeps']}")
+        table.add_row("max |load pressure|", *(
+            f"{float(abs(results[n][0].load_pressure).max()) / 1e5:.1f} bar" for n in outers))
+        table.add_row("cavitation (floored pressures)", *(
+            f"{int(results[n][0].cavitation_count.sum())}" for n in outers))
+        table.add_row("time in end-stop buffers", *(
+            f"{float(results[n][0].end_stop_time.sum()):.3f} s" for n in outers))
+        table.add_row("sub-steps per plant step", *(
+            f"plant {ds.attrs['plant_substeps']}, valve {ds.attrs['valve_substeps']}"
+            for _ in outers))
     console.print(table)
-    console.print(f"wall time {wall:.2f} s ({scn.end_s / wall:.1f}x faster than real time, "
-                  "compilation included)")
-
-    nc = out / "run.nc"
-    ds.to_netcdf(nc)
+    console.print("wall time " + ", ".join(
+        f"{n} {walls[n]:.2f} s ({scn.end_s / walls[n]:.1f}x real time)" for n in outers)
+        + " (compilation included)")
     png = tracking_error_figure(ds, mech, out / "tracking_errors.png")
-    metrics.to_csv(out / "metrics.csv", header=["value"])
-    console.print(f"wrote {nc}, {png} and {out / 'metrics.csv'} (output folder: {out})")
+    import pandas as pd
+
+    pd.DataFrame({n: results[n][1] for n in outers}).to_csv(out / "metrics.csv")
+    console.print(f"wrote {out / 'run.nc'}, {png} and {out / 'metrics.csv'} (output folder: "
+                  f"{out})")
+    return 0
+
+
+# ---------------------------------------------------------------------------- sweeps
+
+def _executor(args):
+    if args.scheduler is None:
+        return None, None
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ValueError("--scheduler needs dask.distributed (pip install 'dask[distributed]')"
+                         ) from None
+    try:
+        client = Client(args.scheduler, timeout=10)
+    except OSError as exc:
+        raise ValueError(f"--scheduler {args.scheduler}: cannot connect ({exc})") from None
+    return client.get_executor(), client
+
+
+def _experiment(args: argparse.Namespace, repetitions: int | None = None) -> int:
+    import dataclasses
+
+    from rich.console import Console
+
+    from hydrohex import experiments
+    from hydrohex.report import reproduce as rp
+
+    e = experiments.get(args.key)
+    if repetitions is not None:
+        if repetitions < 1:
+            raise ValueError(f"--repetitions {repetitions}: must be at least 1")
+        e = dataclasses.replace(e, repetitions=repetitions,
+                                quick={k: v for k, v in e.quick.items() if k != "repetitions"})
+    out = args.output or Path("hydrohex-output") / e.key
+    executor, client = _executor(args)
+    try:
+        rows = experiments.run_sweep(experiments.tasks_of([e], args.quick), out, executor,
+                                     workers=args.workers, resume=args.resume,
+                                     progress=not args.no_progress)
+    finally:
+        if client is not None:
+            client.close()
+    console = Console()
+    table = rp.level_table(rows, e)
+    console.print(f"[bold]{e.key}[/]: {e.title} ({e.section})")
+    console.print(table.to_string(float_format=lambda x: f"{x:.4g}"))
+    if repetitions is not None:
+        spread = rows.groupby("level").std(numeric_only=True)
+        console.print("standard deviation over the repetitions:")
+        console.print(spread.drop(columns=["repetition", "pid", "wall_s"], errors="ignore")
+                      .to_string(float_format=lambda x: f"{x:.3g}"))
+    for v in rp.verdicts(e, table):
+        console.print(f"  thesis: {v['thesis']}\n    ours: {v['ours']} — {v['criterion']}: "
+                      f"[bold]{rp._verdict(v['holds'])}[/]")
+    fig = rp.figure(e, out)
+    console.print(f"wrote {out / 'metrics.parquet'}" + (f" and {fig}" if fig else ""))
+    return 0
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    from hydrohex.report import reproduce as rp
+
+    out = args.output or Path("hydrohex-output") / "reproduce"
+    executor, client = _executor(args)
+    try:
+        summary = rp.reproduce(out, quick=args.quick, executor=executor, workers=args.workers,
+                               resume=args.resume, progress=not args.no_progress)
+    finally:
+        if client is not None:
+            client.close()
+    counts = rp.summary_counts(summary)
+    Console().print(f"{counts['yes']} of {len(summary)} findings reproduced, {counts['no']} "
+                    f"not, {counts['not measured']} not measured; wrote {out / 'report.html'} "
+                    f"and {out / 'report.md'}")
+    return 0
+
+
+# ---------------------------------------------------------------------------- analysis
+
+def _analyze(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from hydrohex.analysis import indi_stability, mimo
+    from hydrohex.control.outer import believed_mechanics
+    from hydrohex.parameters import load_parameters, pack_mechanics
+
+    srs = load_parameters()
+    belief = believed_mechanics(srs, mass_scale=args.mass_scale,
+                                cog_offset_m=(args.cog_offset_x, 0.0, 0.0))
+    if args.what == "eigenvalues":
+        lam = mimo.mismatch_eigenvalues(srs, belief, np.zeros(6))
+        print("eigenvalues of Ĝ G⁻¹ at neutral (legless belief): "
+              + ", ".join(f"{v.real:.4f}" for v in lam.values)
+              + f"; Proposition 1 (all > 0.5): {'holds' if lam.stable else 'fails'}")
+    elif args.what == "map":
+        import pandas as pd
+
+        from hydrohex.mechanics import random_workspace_poses
+
+        if args.poses < 1:
+            raise ValueError(f"--poses {args.poses}: must be at least 1")
+        poses = random_workspace_poses(pack_mechanics(srs), srs.stroke, args.poses,
+                                       np.random.default_rng(0))
+        at_pose = mimo.workspace_map(srs, belief, poses)
+        neutral = mimo.workspace_map(srs, belief, poses, constant_at_neutral=True)
+        args.output.mkdir(parents=True, exist_ok=True)
+        path = args.output / "eigenvalue_map.csv"
+        pd.DataFrame(np.column_stack([poses, at_pose, neutral]),
+                     columns=["x_m", "y_m", "z_m", "roll_rad", "pitch_rad", "yaw_rad",
+                              "min_lambda_at_pose", "min_lambda_constant_at_neutral"]
+                     ).to_csv(path, index=False)
+        print(f"smallest eigenvalue over {len(poses)} workspace poses: Ĝ at the pose "
+              f"{at_pose.min():.3f}, Ĝ constant at neutral {neutral.min():.3f} (stable if > "
+              f"0.5); wrote {path}")
+    else:
+        m = indi_stability.margins(indi_stability.open_loop(args.alpha, 80.0, 2e-4))
+        print(f"SISO INDI, α = {args.alpha}: pole of H(z) at {(args.alpha - 1) / args.alpha:.3f}"
+              f" ({'stable' if args.alpha > 0.5 else 'unstable'}); with K_p = 80 1/s at 5 kHz "
+              f"the gain margin is {m.gain_margin:.3g}, the phase margin "
+              f"{m.phase_margin_deg:.1f}°")
+    return 0
+
+
+def _params(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from hydrohex.parameters import load_parameters
+
+    machine = load_parameters(args.source)
+    if args.action == "check":
+        print(f"{args.source}: valid parameter set {machine.name!r}")
+        return 0
+    for f in dataclasses.fields(machine):
+        section = getattr(machine, f.name)
+        if dataclasses.is_dataclass(section):
+            print(f"[{f.name}]")
+            for g in dataclasses.fields(section):
+                print(f"  {g.name} = {getattr(section, g.name)!r}")
+        else:
+            print(f"{f.name} = {section!r}")
     return 0
 
 
@@ -112,14 +357,15 @@ def main(argv: list[str] | None = None) -> int:
     from hydrohex.simulation import BlockError, SimulationError
 
     args = _build_parser().parse_args(argv)
+    commands = {"run": _run, "experiment": _experiment, "reproduce": _reproduce,
+                "analyze": _analyze, "params": _params,
+                "sweep": lambda a: _experiment(a, a.repetitions or 1)}
     try:
-        if args.command == "run":
-            return _run(args)
+        return commands[args.command](args)
     except (ParameterError, BlockError, TrajectoryError, ForwardKinematicsError,
-            SimulationError, ValueError, OSError) as err:
+            SimulationError, ValueError, OSError, RuntimeError) as err:
         print(f"hydrohex: error: {err}", file=sys.stderr)
         return 2
-    return 1
 
 
 if __name__ == "__main__":

@@ -41,6 +41,54 @@ from hydrohex.parameters import MachineParameters, load_parameters, pack_mechani
 
 KINDS = ("engine", "rig", "mimo")
 
+_STR, _BOOL, _DICT, _INT = "text", "true or false", "table", "integer"
+_POS, _NONNEG, _REAL = "positive number", "non-negative number", "number"
+SETTINGS: dict[str, str] = {
+    "kind": _STR, "params": _STR, "profile": _STR, "profile_kwargs": _DICT,
+    "duration_s": _POS, "actuator": _STR, "valve": _STR, "line": _STR, "inner": _STR,
+    "outer": _STR, "compare_with": _STR, "inner_period_s": _POS, "outer_period_s": _POS,
+    "record_period_s": _POS, "kp_n_m": _NONNEG, "kd_n_s_m": _NONNEG, "indi_kp_per_s": _POS,
+    "indi_filter": _BOOL, "indi_synchronise": _BOOL, "cdp_reference_velocity": _BOOL,
+    "flow_belief_scale": _POS, "mass_belief_scale": _POS, "cog_belief_offset_x_m": _REAL,
+    "noise_variance_scale": _NONNEG, "quiet": _BOOL, "pressure_bias_fraction": _REAL,
+    "pressure_offsets_random_fraction": _NONNEG, "spool_bias_m": _REAL,
+    "calibrate_valves": _BOOL, "supply_drop_at_s": _NONNEG, "supply_drop_factor": _POS,
+    "seed": _INT, "metrics_start_s": _NONNEG, "oscillation": _BOOL, "perturbation": _BOOL,
+    "plant_mass_add_kg": _NONNEG, "outer_smallest_eigenvalue": _POS,
+    "outer_filter_hz": _POS, "controller": _STR, "period_s": _POS, "design_laps": _BOOL,
+    "theoretical": _BOOL, "alpha": _POS,
+}
+
+
+def _type_ok(kind: str, value) -> bool:
+    number = isinstance(value, int | float) and not isinstance(value, bool) \
+        and math.isfinite(value)
+    return {_STR: isinstance(value, str), _BOOL: isinstance(value, bool),
+            _DICT: isinstance(value, dict),
+            _INT: isinstance(value, int) and not isinstance(value, bool),
+            _POS: number and value > 0, _NONNEG: number and value >= 0,
+            _REAL: number}[kind]
+
+
+def check_settings(settings: dict, where: str = "scenario") -> dict:
+    """Refuse unknown keys (a key missing its unit is named with the one it lacks) and
+    values of the wrong kind, each in one line that names the key."""
+    for key, value in settings.items():
+        if key not in SETTINGS:
+            with_unit = [k for k in SETTINGS if k.startswith(f"{key}_")]
+            hint = (f"give its unit: {' or '.join(with_unit)}" if with_unit else
+                    f"valid keys: {', '.join(sorted(SETTINGS))}")
+            raise ValueError(f"{where}: unknown key {key!r}; {hint}")
+        if key == "outer_filter_hz" and value is None:
+            continue
+        if key == "spool_bias_m" and isinstance(value, list | tuple):
+            ok = len(value) == 6 and all(_type_ok(_REAL, v) for v in value)
+        else:
+            ok = _type_ok(SETTINGS[key], value)
+        if not ok:
+            raise ValueError(f"{where}: {key} = {value!r}: must be a {SETTINGS[key]}")
+    return settings
+
 
 def _design_laps(machine: MachineParameters) -> MachineParameters:
     spool = dataclasses.replace(machine.main_spool, underlap_1_m=2e-6, underlap_2_m=2e-6,
@@ -80,8 +128,8 @@ def build_scenario(settings: dict, machine: MachineParameters | None = None):
     from hydrohex.simulation import Scenario
     from hydrohex.simulation.plant import SupplyProfile
 
-    s = settings
-    truth = machine or load_parameters()
+    s = check_settings(settings)
+    truth = machine or load_parameters(s.get("params", "srs"))
     plant = _sensors(truth, s)
     if "plant_mass_add_kg" in s:  # payload on the real platform (O2), not in the belief
         added = 1.0 + float(s["plant_mass_add_kg"]) / truth.platform.mass_kg
@@ -96,8 +144,8 @@ def build_scenario(settings: dict, machine: MachineParameters | None = None):
                         synchronise=bool(s.get("indi_synchronise", True)))
     supply = (SupplyProfile.step(float(s["supply_drop_at_s"]), float(s["supply_drop_factor"]))
               if "supply_drop_at_s" in s else SupplyProfile())
-    kwargs = {k: s[k] for k in ("kp_n_m", "kd_n_s_m", "inner_period_s", "record_period_s",
-                                "valve", "line") if k in s}
+    kwargs = {k: s[k] for k in ("kp_n_m", "kd_n_s_m", "inner_period_s", "outer_period_s",
+                                "record_period_s", "valve", "line") if k in s}
     if "outer_smallest_eigenvalue" in s or "outer_filter_hz" in s:
         scale = 1.0
         if "outer_smallest_eigenvalue" in s:  # Ĝ scaled so that min λ(Ĝ G⁻¹) is this

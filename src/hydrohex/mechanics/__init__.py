@@ -19,6 +19,7 @@ from hydrohex.mechanics.kinematics import (
     inverse_kinematics,
     jacobian,
     joint_trajectory,
+    random_workspace_poses,
 )
 
 __all__ = [
@@ -38,4 +39,5 @@ __all__ = [
     "inverse_kinematics",
     "jacobian",
     "joint_trajectory",
+    "random_workspace_poses",
 ]

@@ -171,3 +171,18 @@ def check_trajectory(traj: JointTrajectory, stroke, mech: MechParams,
             raise TrajectoryError(
                 f"trajectory refused: near-singular pose at t = {traj.time_s[n]:.3f} s "
                 f"(Jacobian condition number {cond:.3g}, limit {max_condition:g})")
+
+
+def random_workspace_poses(mech: MechParams, stroke, n: int, rng: np.random.Generator,
+                           scale: float = 1.0) -> np.ndarray:
+    """``n`` random poses whose leg lengths lie inside ``stroke`` (rejection sampling over a
+    box around neutral: ±0.45 m in x and y, ±0.4 m in z, ±0.25 rad in roll and pitch,
+    ±0.35 rad in yaw, times ``scale``)."""
+    box = scale * np.array([0.45, 0.45, 0.4, 0.25, 0.25, 0.35])
+    out = []
+    while len(out) < n:
+        pose = rng.uniform(-box, box)
+        lengths = inverse_kinematics(pose, mech).lengths_m
+        if lengths.min() > stroke.jack_length_min_m and lengths.max() < stroke.jack_length_max_m:
+            out.append(pose)
+    return np.array(out)
