@@ -71,7 +71,8 @@ def _scenario(tmp_path, text):
     ('valve = "magic"', ("valve = 'magic'", "valid: ideal, second_order, three_stage")),
     ("duration = 5.0", ("'duration'", "duration_s")),
     ("inner_period_s = -2e-4", ("inner_period_s", "positive number")),
-    ('profile = "profile1"\nprofile_kwargs = {amplitude_m = 2.0}', ("trajectory refused", "jack length")),
+    ('profile = "profile1"\nprofile_kwargs = {amplitude_m = 2.0}',
+     ("trajectory refused", "jack length")),
     ("this is not toml", ("not valid TOML",)),
 ])
 def test_bad_scenario_files_give_one_line_naming_the_key(tmp_path, capsys, text, names):
