@@ -70,7 +70,7 @@ def _scenario(tmp_path, text):
 @pytest.mark.parametrize(("text", "names"), [
     ('valve = "magic"', ("valve = 'magic'", "valid: ideal, second_order, three_stage")),
     ("duration = 5.0", ("'duration'", "duration_s")),
-    ("inner_period_s = -2e-4", ("inner_period_s", "positive number")),
+    ("inner_period_s = -2e-4", ("inner_period_s", "a positive number")),
     ('profile = "profile1"\nprofile_kwargs = {amplitude_m = 2.0}',
      ("trajectory refused", "jack length")),
     ("this is not toml", ("not valid TOML",)),

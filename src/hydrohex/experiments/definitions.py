@@ -191,7 +191,7 @@ _add(Experiment(
              lambda t: max(_m(t, k, "force_error_rms") for k in
                            ("INDI 1000 Hz", "INDI 500 Hz")) < _m(t, "CdP 5000 Hz",
                                                                 "force_error_rms"))),
-    quick={**QUICK2, "levels": ("INDI 5000 Hz", "INDI 2500 Hz", "INDI 500 Hz", "CdP 5000 Hz")},
+    quick=QUICK2,
     figure="force_error"))
 
 _add(Experiment(
@@ -209,7 +209,7 @@ _add(Experiment(
              _values("force_error_rms", ("INDI, noise ×10", "CdP")),
              lambda t: _m(t, "INDI, noise ×10", "force_error_rms") < _m(t, "CdP",
                                                                        "force_error_rms"))),
-    quick={**QUICK2, "levels": ("INDI", "INDI, bias 0.01", "INDI, noise ×10", "CdP")},
+    quick=QUICK2,
     figure="force_error"))
 
 _PHI = {"1.0": 1.0, "1.1": 1.1, "1.3": 1.3, "1.5": 1.5}
@@ -227,7 +227,7 @@ _add(Experiment(
              lambda t: _m(t, "INDI Φ_n ×1.5", "force_error_rms")
              < 1.1 * _m(t, "INDI Φ_n ×1.0", "force_error_rms"))),
     quick={**QUICK2, "levels": ("INDI Φ_n ×1.0", "INDI Φ_n ×1.5", "CdP Φ_n ×1.0",
-                                "CdP Φ_n ×1.5")},
+                                "CdP Φ_n ×1.5")},  # the levels the findings read
     figure="force_error"))
 
 _add(Experiment(
@@ -261,8 +261,7 @@ _add(Experiment(
              _values("rho_s", ("INDI Ĝ ×1.0", "INDI Ĝ ×1.5", "CdP Ĝ ×1.0"), "{:.5f} s"),
              lambda t: all(_m(t, f"INDI Ĝ ×{k}", "rho_s") < _m(t, f"CdP Ĝ ×{k}", "rho_s")
                            for k in ("0.8", "1.0", "1.5")))),
-    quick={**QUICK_HEAVE, "levels": ("INDI Ĝ ×1.0", "INDI Ĝ ×1.5", "CdP Ĝ ×1.0",
-                                     "CdP Ĝ ×1.5")},
+    quick=QUICK_HEAVE,
     figure="force_error"))
 
 _add(Experiment(
@@ -276,7 +275,7 @@ _add(Experiment(
                      "{:.2f} mm", 1e3),
              lambda t: _m(t, "INDI Φ_n ×1.5", "leg_error_max_m")
              < _m(t, "CdP", "leg_error_max_m")),),
-    quick={**QUICK2, "levels": ("INDI", "CdP")}, figure="force_error"))
+    quick=QUICK2, figure="force_error"))
 
 _add(Experiment(
     "S4", "SISO INDI stability: α = Ĝ/G", "§4.3.2",

@@ -41,8 +41,8 @@ from hydrohex.parameters import MachineParameters, load_parameters, pack_mechani
 
 KINDS = ("engine", "rig", "mimo")
 
-_STR, _BOOL, _DICT, _INT = "text", "true or false", "table", "integer"
-_POS, _NONNEG, _REAL = "positive number", "non-negative number", "number"
+_STR, _BOOL, _DICT, _INT = "a text", "true or false", "a table", "an integer"
+_POS, _NONNEG, _REAL = "a positive number", "a non-negative number", "a number"
 SETTINGS: dict[str, str] = {
     "kind": _STR, "params": _STR, "profile": _STR, "profile_kwargs": _DICT,
     "duration_s": _POS, "actuator": _STR, "valve": _STR, "line": _STR, "inner": _STR,
@@ -86,7 +86,7 @@ def check_settings(settings: dict, where: str = "scenario") -> dict:
         else:
             ok = _type_ok(SETTINGS[key], value)
         if not ok:
-            raise ValueError(f"{where}: {key} = {value!r}: must be a {SETTINGS[key]}")
+            raise ValueError(f"{where}: {key} = {value!r}: must be {SETTINGS[key]}")
     return settings
 
 

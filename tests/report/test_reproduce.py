@@ -1,0 +1,36 @@
+"""``hydrohex reproduce --quick``: the whole report, every experiment, verdicts computed."""
+
+from __future__ import annotations
+
+import re
+import time
+
+import pandas as pd
+
+from hydrohex.experiments import EXPERIMENTS
+from hydrohex.report import reproduce as rp
+
+
+def test_quick_reproduce_covers_every_experiment_with_computed_verdicts(tmp_path):
+    start = time.perf_counter()
+    summary = rp.reproduce(tmp_path, quick=True, workers=2, progress=False)
+    minutes = (time.perf_counter() - start) / 60
+    assert minutes < 10  # the issue's budget on 2 cores (measured: about 1.5 min)
+
+    md = (tmp_path / "report.md").read_text()
+    html = (tmp_path / "report.html").read_text()
+    for key, e in EXPERIMENTS.items():
+        assert f"## {key}: {e.title}" in md
+        assert f"<h2>{key}:" in html
+    assert "data:image/png;base64," in html  # self-contained
+    rows = [line for line in md.splitlines() if re.match(r"\| [MFOS]\d \|", line)]
+    assert len(rows) == sum(len(e.findings) for e in EXPERIMENTS.values()) == len(summary)
+
+    # every verdict is the finding's criterion on the written metrics, recomputed here
+    table = pd.read_parquet(tmp_path / "metrics.parquet")
+    recomputed = [v for e in EXPERIMENTS.values()
+                  for v in rp.verdicts(e, rp.level_table(table, e))]
+    assert [v["holds"] for v in recomputed] == [v["holds"] for v in summary]
+    assert all(v["holds"] is not None for v in summary)  # every finding measured
+    counts = rp.summary_counts(summary)
+    assert counts["yes"] >= 24  # measured: 28 of 31 (F6-INDI, O1 and O3-INDI differ)
