@@ -57,7 +57,7 @@ def test_a_verdict_follows_from_the_metrics():
 def test_unknown_and_unitless_keys_are_named():
     with pytest.raises(ValueError, match="give its unit: duration_s"):
         check_settings({"duration": 3.0})
-    with pytest.raises(ValueError, match="seed = 1.5: must be an integer"):
+    with pytest.raises(ValueError, match=r"seed = 1\.5: must be an integer"):
         check_settings({"seed": 1.5})
     with pytest.raises(ValueError, match="quiet = 'yes'"):
         check_settings({"quiet": "yes"})
