@@ -293,12 +293,19 @@ _add(Experiment(
 # ------------------------------------------------------------------ Chapter 5: outer loop
 _add(Experiment(
     "O1", "Heave, dual INDI against feedforward + PD (both with the INDI inner loop)", "§5.5.3",
-    HEAVE, {"feedforward + PD": {"outer": "feedforward_pd"}, "dual INDI": {"outer": "indi"}},
+    HEAVE,
+    # the thesis's Chapter 5 controllers model the 4000 kg cockpit as 3970 kg (srs_facts)
+    {"feedforward + PD": {"outer": "feedforward_pd", "mass_belief_scale": 3970 / 4000},
+     "dual INDI": {"outer": "indi", "mass_belief_scale": 3970 / 4000}},
     (Finding("max z error 0.88 mm feedforward + PD, 0.76 mm dual INDI",
              "dual INDI's max z error not above feedforward + PD's",
              _values("z_error_max_m", ("feedforward + PD", "dual INDI"), "{:.3f} mm", 1e3),
              lambda t: _m(t, "dual INDI", "z_error_max_m")
-             <= _m(t, "feedforward + PD", "z_error_max_m")),),
+             <= _m(t, "feedforward + PD", "z_error_max_m")),
+     Finding("(eq. 5.33) dual INDI keeps the inner loop's force error δ_f as a position "
+             "error G δ_f / K_p", "dual INDI's max z error within 1.5 mm (thesis 0.76)",
+             _values("z_error_max_m", ("dual INDI",), "{:.3f} mm", 1e3),
+             lambda t: _m(t, "dual INDI", "z_error_max_m") < 1.5e-3)),
     quick=QUICK_HEAVE, figure="z_error"))
 
 _add(Experiment(
