@@ -28,6 +28,7 @@ def level_table(rows: pd.DataFrame, experiment: Experiment) -> pd.DataFrame:
     numeric = rows.drop(columns=["experiment", "repetition", "run_id", "status", "error",
                                  "pid", "wall_s"], errors="ignore")
     table = numeric.groupby("level").mean(numeric_only=True).reindex(order)
+    table = table.dropna(axis=1, how="all")  # metrics this experiment's runs do not make
     status = rows.groupby("level").apply(
         lambda g: "ok" if (g.status == "ok").all() else g.error[g.status != "ok"].iloc[0],
         include_groups=False)
