@@ -39,7 +39,7 @@ LOWER = np.array(
 )
 L_NEUTRAL, L_MIN, L_MAX = 2.7061, 2.131, 3.281
 
-ALL_NAMES = ("profile1", "profile2", "profile2_roll_pitch", "straight_line")
+ALL_NAMES = ("hold", "profile1", "profile2", "profile2_roll_pitch", "straight_line")
 PERIODIC = ("profile1", "profile2", "profile2_roll_pitch")
 
 
@@ -335,3 +335,13 @@ def test_bad_time_array():
         profile1().evaluate(np.array([0.0, NAN]))
     with pytest.raises(ValueError, match="t must be a scalar or 1-D"):
         profile1().evaluate(np.zeros((2, 2)))
+
+
+def test_hold_is_still_at_its_pose():
+    from hydrohex.trajectories import hold
+
+    pose, rate, acc = hold((0.1, 0, -0.05, 0, 0.02, 0), 3.0).evaluate([0.0, 1.5, 3.0])
+    np.testing.assert_array_equal(pose, np.tile([0.1, 0, -0.05, 0, 0.02, 0], (3, 1)))
+    assert not rate.any() and not acc.any()
+    with pytest.raises(ValueError, match="duration_s"):
+        hold(duration_s=0.0)
