@@ -114,6 +114,9 @@ def test_analyze_commands(tmp_path, capsys):
     assert (tmp_path / "eigenvalue_map.csv").exists()
     assert main(["analyze", "indi", "--alpha", "0.45"]) == 0
     assert "unstable" in capsys.readouterr().out
+    assert main(["analyze", "bode", "--output", str(tmp_path)]) == 0
+    assert "resonance above 50 Hz at 2" in capsys.readouterr().out  # the lines, near 200 Hz
+    assert (tmp_path / "bode_lines_modal.png").stat().st_size > 10_000
 
 
 def test_experiment_command_judges_the_findings(tmp_path, capsys):

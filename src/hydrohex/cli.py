@@ -24,7 +24,8 @@ EXAMPLES = {
     "reproduce": "hydrohex reproduce --quick --output report",
     "analyze": "hydrohex analyze eigenvalues --mass-scale 1.5\n"
                "  hydrohex analyze map --poses 300\n"
-               "  hydrohex analyze indi --alpha 0.55",
+               "  hydrohex analyze indi --alpha 0.55\n"
+               "  hydrohex analyze bode --line none",
     "params": "hydrohex params show\n  hydrohex params check my_machine.toml",
 }
 
@@ -90,8 +91,10 @@ def _build_parser() -> argparse.ArgumentParser:
     rep = _sub(sub, "reproduce", "run every experiment and write the report (HTML, Markdown)")
     _sweep_options(rep)
 
-    an = _sub(sub, "analyze", "stability analysis: eigenvalues, workspace map, SISO INDI")
-    an.add_argument("what", choices=("eigenvalues", "map", "indi"))
+    an = _sub(sub, "analyze", "stability analysis (eigenvalues of Ĝ G⁻¹, their workspace map, "
+                              "SISO INDI) and the spool-to-load-pressure frequency response")
+    an.add_argument("what", choices=("eigenvalues", "map", "indi", "bode"))
+    an.add_argument("--line", default="modal", help="bode: transmission lines none | modal")
     an.add_argument("--mass-scale", type=float, default=1.0, help="believed mass ×")
     an.add_argument("--cog-offset-x", type=float, default=0.0, metavar="M",
                     help="believed centre of gravity moved along body x (m)")
@@ -321,6 +324,8 @@ def _analyze(args: argparse.Namespace) -> int:
         print(f"smallest eigenvalue over {len(poses)} workspace poses: Ĝ at the pose "
               f"{at_pose.min():.3f}, Ĝ constant at neutral {neutral.min():.3f} (stable if > "
               f"0.5); wrote {path}")
+    elif args.what == "bode":
+        _bode(args)
     else:
         m = indi_stability.margins(indi_stability.open_loop(args.alpha, 80.0, 2e-4))
         print(f"SISO INDI, α = {args.alpha}: pole of H(z) at {(args.alpha - 1) / args.alpha:.3f}"
@@ -328,6 +333,35 @@ def _analyze(args: argparse.Namespace) -> int:
               f"the gain margin is {m.gain_margin:.3g}, the phase margin "
               f"{m.phase_margin_deg:.1f}°")
     return 0
+
+
+def _bode(args: argparse.Namespace) -> None:
+    """Fig. 4.6: x_m → P_L of leg 1, linearised at neutral, with or without the lines."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from hydrohex.analysis.linear import frequency_response, linearise
+    from hydrohex.simulation import Scenario
+
+    freqs = np.logspace(0, np.log10(2000), 600)
+    h = frequency_response(linearise(Scenario(actuator="hydraulic", line=args.line)), freqs,
+                           0, 0)
+    fig, (mag, phase) = plt.subplots(2, 1, sharex=True, figsize=(8, 6), constrained_layout=True)
+    mag.loglog(freqs, np.abs(h))
+    mag.set_ylabel("|P_L / x_m| (Pa/m)")
+    phase.semilogx(freqs, np.degrees(np.unwrap(np.angle(h))))
+    phase.set_ylabel("phase (deg)")
+    phase.set_xlabel("frequency (Hz)")
+    mag.set_title(f"spool position to load pressure, leg 1, lines {args.line} (thesis Fig. 4.6)")
+    args.output.mkdir(parents=True, exist_ok=True)
+    path = args.output / f"bode_lines_{args.line}.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    peak = freqs[np.argmax(np.abs(h) * (freqs > 50))]
+    print(f"largest resonance above 50 Hz at {peak:.0f} Hz; wrote {path}")
 
 
 def _params(args: argparse.Namespace) -> int:
