@@ -47,7 +47,10 @@ Platform (eq. 3.30-3.33): with R = T_ba r_cog and I_p = T_ba I T_baᵀ the close
 The legless model (thesis §5.3.3) is the same with m1 = m2 = i1 = i2 = 0.
 
 All kernels work on float64 arrays and write into arrays passed in: nothing is allocated
-per step, except in the convenience wrappers marked so.
+per step, except in the convenience wrappers marked so. The parameters
+(:class:`MechParams`) are float tuples and the dynamics' scratch is one structured record
+(:data:`MECH_WORK`), so that the engine, which inlines these kernels into its step loop,
+does no reference counting for them (their docstrings say why).
 """
 
 from __future__ import annotations
@@ -61,53 +64,59 @@ from numba import njit
 class MechParams(NamedTuple):
     """Packed mechanical parameters (SI units) for the kernels.
 
-    upper : (6, 3) upper gimbals p_i in the platform frame.
-    lower : (6, 3) lower gimbals b_i in the base frame.
-    mass : platform mass (kg).  cog : (3,) platform centre of gravity, platform frame (m).
-    inertia : (3, 3) platform inertia about its cog, platform frame (kg m²).
+    upper : 6 upper gimbals p_i in the platform frame, each an (x, y, z) float tuple.
+    lower : 6 lower gimbals b_i in the base frame, each an (x, y, z) float tuple.
+    mass : platform mass (kg).  cog : (x, y, z) platform centre of gravity, platform frame (m).
+    inertia : platform inertia about its cog, platform frame (kg m²), as 3 rows of 3 floats.
     m1, m2, i1, i2, r1, r2 : leg cylinder/piston mass (kg), transverse inertia (kg m²),
         cog distance from the lower/upper gimbal (m).
-    gravity : (3,) gravity acceleration in the base frame (m/s²).
+    gravity : (x, y, z) gravity acceleration in the base frame (m/s²).
+
+    The vectors and matrices are float tuples (``upper[i][k]``, ``inertia[a][b]``), not
+    arrays: the engine inlines the kernels into its step loop, and every inlined binding of
+    a NamedTuple that holds arrays costs an atomic reference-count increment and decrement
+    per array; float tuples are plain values and cost nothing.
     """
 
-    upper: np.ndarray
-    lower: np.ndarray
+    upper: tuple
+    lower: tuple
     mass: float
-    cog: np.ndarray
-    inertia: np.ndarray
+    cog: tuple
+    inertia: tuple
     m1: float
     m2: float
     i1: float
     i2: float
     r1: float
     r2: float
-    gravity: np.ndarray
+    gravity: tuple
 
 
-class MechWork(NamedTuple):
-    """Scratch arrays for the dynamics kernels (allocate once with :func:`make_work`)."""
+#: The scratch arrays of the dynamics kernels, as the fields of one structured record
+#: (allocate with :func:`make_work`; the kernels read them as attributes, ``w.rot``).
+#: A record rather than a NamedTuple of arrays: its fields are views into one buffer that
+#: the compiled code does not reference-count, whereas every binding of a NamedTuple of
+#: arrays in an inlined kernel can cost an atomic increment and decrement per array (numba
+#: prunes them only in simple control flow). Fixed shapes, so one compiled type.
+MECH_WORK = np.dtype([
+    ("rot", np.float64, (3, 3)),  # T_ba
+    ("q", np.float64, (6, 3)),  # gimbal offsets T_ba p_i
+    ("l", np.float64, (6, 3)),  # unit leg vectors
+    ("length", np.float64, (6,)),  # leg lengths
+    ("mass_matrix", np.float64, (6, 6)),
+    ("eta", np.float64, (6,)),
+    ("h", np.float64, (6, 6)),  # force transformation H
+    ("lu", np.float64, (6, 6)),  # scratch for the linear solves
+    ("rhs", np.float64, (6,)),
+    ("vec", np.float64, (6,)),  # scratch
+    ("m3", np.float64, (4, 3, 3)),  # scratch
+    ("r3", np.float64, (3,)),  # scratch
+], align=True)
 
-    rot: np.ndarray  # (3, 3) T_ba
-    q: np.ndarray  # (6, 3) gimbal offsets T_ba p_i
-    l: np.ndarray  # (6, 3) unit leg vectors
-    length: np.ndarray  # (6,) leg lengths
-    mass_matrix: np.ndarray  # (6, 6)
-    eta: np.ndarray  # (6,)
-    h: np.ndarray  # (6, 6) force transformation H
-    lu: np.ndarray  # (6, 6) scratch for the linear solves
-    rhs: np.ndarray  # (6,)
-    vec: np.ndarray  # (6,) scratch
-    m3: np.ndarray  # (4, 3, 3) scratch
-    r3: np.ndarray  # (3,) scratch
 
-
-def make_work() -> MechWork:
-    """Allocate the scratch arrays of the dynamics kernels."""
-    return MechWork(
-        np.zeros((3, 3)), np.zeros((6, 3)), np.zeros((6, 3)), np.zeros(6),
-        np.zeros((6, 6)), np.zeros(6), np.zeros((6, 6)), np.zeros((6, 6)),
-        np.zeros(6), np.zeros(6), np.zeros((4, 3, 3)), np.zeros(3),
-    )
+def make_work() -> np.record:
+    """Allocate the scratch of the dynamics kernels: a zeroed :data:`MECH_WORK` record."""
+    return np.zeros(1, MECH_WORK).view(np.recarray)[0]
 
 
 # --------------------------------------------------------------------------- rotations
@@ -190,11 +199,12 @@ def leg_geometry(pose, p, rot, q, l, length):
     """
     rotation_matrix(pose[3], pose[4], pose[5], rot)
     for i in range(6):
+        pu, pl = p.upper[i], p.lower[i]
         ss = 0.0
         for k in range(3):
-            qk = rot[k, 0] * p.upper[i, 0] + rot[k, 1] * p.upper[i, 1] + rot[k, 2] * p.upper[i, 2]
+            qk = rot[k, 0] * pu[0] + rot[k, 1] * pu[1] + rot[k, 2] * pu[2]
             q[i, k] = qk
-            dk = pose[k] + qk - p.lower[i, k]
+            dk = pose[k] + qk - pl[k]
             l[i, k] = dk
             ss += dk * dk
         li = np.sqrt(ss)
@@ -379,8 +389,8 @@ def dynamics_terms(pose, s, p, w, with_legs):
     ti = w.m3[0]
     for a in range(3):
         for b in range(3):
-            ti[a, b] = rot[a, 0] * p.inertia[0, b] + rot[a, 1] * p.inertia[1, b] \
-                + rot[a, 2] * p.inertia[2, b]
+            ti[a, b] = rot[a, 0] * p.inertia[0][b] + rot[a, 1] * p.inertia[1][b] \
+                + rot[a, 2] * p.inertia[2][b]
     ip = w.m3[3]
     for a in range(3):
         for b in range(3):

@@ -113,8 +113,8 @@ class PlantParams(NamedTuple):
 class EngineWork(NamedTuple):
     """Scratch and block memory of the engine (allocated once per run)."""
 
-    mech: mk.MechWork
-    ctrl: mk.MechWork
+    mech: np.record  # mk.MECH_WORK scratch of the plant's mechanics
+    ctrl: np.record  # and of the outer controller's model
     stages: np.ndarray  # (4, n) Runge-Kutta stages
     xs: np.ndarray
     measurement: np.ndarray  # outer loop: q, q̇ (12)
@@ -157,20 +157,20 @@ def _jack_motion(x, plant, mw, qd):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _force_source_derivatives(x, command, plant, w, dx):
-    mk.rigid_body_derivatives(x[0:12], command, plant.mech, w.mech, plant.with_legs, dx[0:12])
+def _force_source_derivatives(x, command, plant, mw, dx):
+    mk.rigid_body_derivatives(x[0:12], command, plant.mech, mw, plant.with_legs, dx[0:12])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _hydraulic_derivatives(x, plant, w, node, dx):
+def _hydraulic_derivatives(x, plant, mw, qd, force, xm_nodes, ps_nodes, node, dx):
     h = plant.hyd
-    _jack_motion(x, plant, w.mech, w.qd)
+    _jack_motion(x, plant, mw, qd)
     n = h.n_leg
     for i in range(6):
-        w.force[i] = hp.leg_derivatives(
-            x, 12 + i * n, w.mech.length[i] - h.neutral_length, w.qd[i], w.xm_nodes[node, i],
-            w.ps_nodes[node], h, dx)
-    mk.rigid_body_derivatives(x[0:12], w.force, plant.mech, w.mech, plant.with_legs, dx[0:12])
+        force[i] = hp.leg_derivatives(
+            x, 12 + i * n, mw.length[i] - h.neutral_length, qd[i], xm_nodes[node, i],
+            ps_nodes[node], h, dx)
+    mk.rigid_body_derivatives(x[0:12], force, plant.mech, mw, plant.with_legs, dx[0:12])
 
 
 @njit(cache=True, error_model="numpy")
@@ -182,9 +182,9 @@ def plant_derivatives(x, command, plant, w, node, dx):
     variants directly, so that each loop body is straight-line code.)
     """
     if plant.actuator == ACTUATOR_FORCE_SOURCE:
-        _force_source_derivatives(x, command, plant, w, dx)
+        _force_source_derivatives(x, command, plant, w.mech, dx)
     else:
-        _hydraulic_derivatives(x, plant, w, node, dx)
+        _hydraulic_derivatives(x, plant, w.mech, w.qd, w.force, w.xm_nodes, w.ps_nodes, node, dx)
 
 
 _RK4_NODE = (0.0, 0.5, 0.5, 1.0)
@@ -198,10 +198,16 @@ def rk4_step(x, command, plant, w, dt):
 
     The valves must have been advanced over the same step (``w.xm_nodes``). Chamber
     pressures are floored at the vapour pressure after each sub-step (counted).
+
+    The work arrays are taken out of ``w`` once, at the top, and the derivative blocks get
+    only the ones they use: ``w`` is then dead after the first line, so numba can prune
+    its reference counts, which it cannot do when an inlined kernel last uses a
+    NamedTuple of arrays inside a branch (here: the actuator branches).
     """
+    mw, qd, force, xm_nodes, ps_nodes = w.mech, w.qd, w.force, w.xm_nodes, w.ps_nodes
+    stages, xs, counters = w.stages, w.xs, w.counters
     n = x.shape[0]
     h = dt / plant.n_sub
-    stages, xs = w.stages, w.xs
     hydraulic = plant.actuator == ACTUATOR_HYDRAULIC
     for sub in range(plant.n_sub):
         for st in range(4):
@@ -213,9 +219,10 @@ def rk4_step(x, command, plant, w, dt):
                 for j in range(n):
                     xs[j] = x[j] + c * stages[st - 1, j]
             if hydraulic:
-                _hydraulic_derivatives(xs, plant, w, 2 * sub + _RK4_HALF[st], stages[st])
+                _hydraulic_derivatives(xs, plant, mw, qd, force, xm_nodes, ps_nodes,
+                                       2 * sub + _RK4_HALF[st], stages[st])
             else:
-                _force_source_derivatives(xs, command, plant, w, stages[st])
+                _force_source_derivatives(xs, command, plant, mw, stages[st])
         for j in range(n):
             acc = 0.0
             for st in range(4):
@@ -224,8 +231,7 @@ def rk4_step(x, command, plant, w, dt):
         if hydraulic:
             nl = plant.hyd.n_leg
             for i in range(6):
-                w.counters[i, CNT_CAVITATION] += hp.floor_leg_pressures(x, 12 + i * nl,
-                                                                         plant.hyd)
+                counters[i, CNT_CAVITATION] += hp.floor_leg_pressures(x, 12 + i * nl, plant.hyd)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
