@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import os
 from pathlib import Path
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -20,3 +21,28 @@ def test_indi_vs_cdp_example_runs_and_indi_wins(tmp_path):
                                         str(tmp_path / "fig.png")])
     assert (tmp_path / "fig.png").stat().st_size > 10_000
     assert errors["cdp", 1.5] > errors["indi", 1.5]
+
+
+def test_dual_indi_mass_mismatch_example_runs_and_dual_indi_is_robust(tmp_path):
+    errors = _load("dual_indi_mass_mismatch").main(["--duration", "6", "--output",
+                                                    str(tmp_path / "fig.png")])
+    assert (tmp_path / "fig.png").stat().st_size > 10_000
+    assert set(errors) == {(o, k) for o in ("indi", "feedforward_pd") for k in (0.7, 1.0, 1.5)}
+    # feedforward + PD's computed forces carry the wrong mass: its error grows over 3×
+    assert errors["feedforward_pd", 1.5] > 3 * errors["feedforward_pd", 1.0]
+    # dual INDI measures the acceleration instead and stays below it
+    assert errors["indi", 1.5] < errors["feedforward_pd", 1.5]
+    assert errors["indi", 0.7] < errors["feedforward_pd", 0.7]
+
+
+def test_sweep_on_dask_example_runs_all_s4_runs_in_the_cluster(tmp_path):
+    rows = _load("sweep_on_dask").main(["--out-dir", str(tmp_path / "sweep"), "--output",
+                                        str(tmp_path / "fig.png")])
+    assert (tmp_path / "fig.png").stat().st_size > 10_000
+    assert sorted(rows.level) == sorted(f"α = {a}" for a in (0.45, 0.55, 1.0, 2.0))
+    assert (rows.status == "ok").all()
+    assert os.getpid() not in set(rows.pid)  # run by the cluster's worker processes
+    assert len(list((tmp_path / "sweep" / "runs").glob("*.parquet"))) == 4
+    assert (tmp_path / "sweep" / "metrics.parquet").exists()
+    err = rows.set_index("level").force_error_between_steps
+    assert err["α = 0.45"] > 10 * err["α = 1.0"]  # the unstable side of α = 0.5
