@@ -327,11 +327,15 @@ def _analyze(args: argparse.Namespace) -> int:
     elif args.what == "bode":
         _bode(args)
     else:
-        m = indi_stability.margins(indi_stability.open_loop(args.alpha, 80.0, 2e-4))
-        print(f"SISO INDI, α = {args.alpha}: pole of H(z) at {(args.alpha - 1) / args.alpha:.3f}"
-              f" ({'stable' if args.alpha > 0.5 else 'unstable'}); with K_p = 80 1/s at 5 kHz "
-              f"the gain margin is {m.gain_margin:.3g}, the phase margin "
-              f"{m.phase_margin_deg:.1f}°")
+        pole = (args.alpha - 1) / args.alpha
+        if args.alpha <= 0.5:
+            print(f"SISO INDI, α = {args.alpha}: pole of H(z) at {pole:.3f}, outside the unit "
+                  "circle: unstable (α must exceed 0.5), no margins to speak of")
+        else:
+            m = indi_stability.margins(indi_stability.open_loop(args.alpha, 80.0, 2e-4))
+            print(f"SISO INDI, α = {args.alpha}: pole of H(z) at {pole:.3f}, stable; with "
+                  f"K_p = 80 1/s at 5 kHz the gain margin is {m.gain_margin:.3g}, the phase "
+                  f"margin {m.phase_margin_deg:.1f}°")
     return 0
 
 
