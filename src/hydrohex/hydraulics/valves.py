@@ -173,6 +173,27 @@ def ideal_spool_position(u_r, vp):
 # --------------------------------------------------------------------------- second order
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def second_order_rates(xm, v, u_r, vp):
+    """(ẋ_m, v̇_m) of :func:`second_order_derivatives` from scalars: the engine's valve
+    loop integrates the second-order valve on locals, with no arrays to bind."""
+    rate = 2.0 * vp.zeta * vp.omega
+    k = vp.k_reset
+    v_c = vp.omega / (2.0 * vp.zeta) * (_clip_unit(u_r) * vp.x_max - xm)
+    v_c = min(vp.v_max, max(-vp.v_max, v_c))
+    acc = rate * (v_c - v)
+    vel = v
+    if xm >= vp.x_lim:
+        vel = min(v, -k * (xm - vp.x_lim))
+        if v > 0.0:
+            acc = min(acc, -k * v)
+    elif xm <= -vp.x_lim:
+        vel = max(v, -k * (xm + vp.x_lim))
+        if v < 0.0:
+            acc = max(acc, -k * v)
+    return vel, acc
+
+
 @njit(cache=True, error_model="numpy")
 def second_order_derivatives(x, u_r, vp, dx):
     """Second-order valve with rate limit and stroke stop.
@@ -200,24 +221,7 @@ def second_order_derivatives(x, u_r, vp, dx):
     back at k_reset) and an outward velocity decays at least at k_reset (the spool hit the
     stop), so the spool leaves the stop as soon as the command asks. k_reset = 2ω.
     """
-    xm = x[0]
-    v = x[1]
-    rate = 2.0 * vp.zeta * vp.omega
-    k = vp.k_reset
-    v_c = vp.omega / (2.0 * vp.zeta) * (_clip_unit(u_r) * vp.x_max - xm)
-    v_c = min(vp.v_max, max(-vp.v_max, v_c))
-    acc = rate * (v_c - v)
-    vel = v
-    if xm >= vp.x_lim:
-        vel = min(v, -k * (xm - vp.x_lim))
-        if v > 0.0:
-            acc = min(acc, -k * v)
-    elif xm <= -vp.x_lim:
-        vel = max(v, -k * (xm + vp.x_lim))
-        if v < 0.0:
-            acc = max(acc, -k * v)
-    dx[0] = vel
-    dx[1] = acc
+    dx[0], dx[1] = second_order_rates(x[0], x[1], u_r, vp)
 
 
 @njit(cache=True, error_model="numpy")

@@ -104,6 +104,28 @@ def valve_derivatives(xv, u, p_s, p_t, code, second_order, three_stage, dxv):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _advance_second_order(valve_x, command, n_nodes, per_node, h, so, xm_nodes):
+    """The RK4 of :func:`advance_valves` for the second-order valve, on scalars (the same
+    arithmetic, without binding a stage row per evaluation)."""
+    for i in range(6):
+        xm, v, u = valve_x[i, 0], valve_x[i, 1], command[i]
+        xm_nodes[0, i] = xm
+        for k in range(n_nodes):
+            for _ in range(per_node):
+                k1x, k1v = hv.second_order_rates(xm, v, u, so)
+                k2x, k2v = hv.second_order_rates(xm + 0.5 * h * k1x, v + 0.5 * h * k1v, u, so)
+                k3x, k3v = hv.second_order_rates(xm + 0.5 * h * k2x, v + 0.5 * h * k2v, u, so)
+                k4x, k4v = hv.second_order_rates(xm + 1.0 * h * k3x, v + 1.0 * h * k3v, u, so)
+                xm += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
+                v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+            xm_nodes[k + 1, i] = xm
+        valve_x[i, 0], valve_x[i, 1] = xm, v
+        if not (np.isfinite(xm) and np.isfinite(v)):
+            return False
+    return True
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def advance_valves(valve_x, command, t0, dt, n_nodes, per_node, hp, stages, xs, xm_nodes,
                    ps_nodes):
     """Integrate the six valves over one plant step ``[t0, t0 + dt]`` in place.
@@ -124,6 +146,9 @@ def advance_valves(valve_x, command, t0, dt, n_nodes, per_node, hp, stages, xs, 
                 xm_nodes[k, i] = x_m
         return True
     h = h_node / per_node
+    if hp.valve == VALVE_SECOND_ORDER:
+        return _advance_second_order(valve_x, command, n_nodes, per_node, h, hp.second_order,
+                                     xm_nodes)
     n = hp.n_valve
     code, so, ts, p_t = hp.valve, hp.second_order, hp.three_stage, hp.p_t
     times, values = hp.supply_times, hp.supply_values
