@@ -134,6 +134,7 @@ def _settings(args: argparse.Namespace) -> dict:
 
 
 def _run(args: argparse.Namespace) -> int:
+    import pandas as pd
     from rich.console import Console
     from rich.table import Table
 
@@ -202,8 +203,6 @@ def _run(args: argparse.Namespace) -> int:
         f"{n} {walls[n]:.2f} s ({scn.end_s / walls[n]:.1f}x real time)" for n in outers)
         + " (compilation included)")
     png = tracking_error_figure(ds, mech, out / "tracking_errors.png")
-    import pandas as pd
-
     pd.DataFrame({n: results[n][1] for n in outers}).to_csv(out / "metrics.csv")
     console.print(f"wrote {out / 'run.nc'}, {png} and {out / 'metrics.csv'} (output folder: "
                   f"{out})")
@@ -261,7 +260,7 @@ def _experiment(args: argparse.Namespace, repetitions: int | None = None) -> int
                       .to_string(float_format=lambda x: f"{x:.3g}"))
     for v in rp.verdicts(e, table):
         console.print(f"  thesis: {v['thesis']}\n    ours: {v['ours']} — {v['criterion']}: "
-                      f"[bold]{rp._verdict(v['holds'])}[/]")
+                      f"[bold]{rp.verdict_text(v['holds'])}[/]")
     fig = rp.figure(e, out)
     console.print(f"wrote {out / 'metrics.parquet'}" + (f" and {fig}" if fig else ""))
     return 0

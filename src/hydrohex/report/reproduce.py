@@ -109,7 +109,8 @@ def figure(experiment: Experiment, out_dir: Path) -> Path | None:
     return path
 
 
-def _verdict(v) -> str:
+def verdict_text(v) -> str:
+    """yes / no / not measured for a finding's ``holds``."""
     return {True: "yes", False: "no", None: "not measured"}[v]
 
 
@@ -120,7 +121,7 @@ def _markdown(sections, summary, quick, minutes) -> str:
              "metrics below.", "", "| experiment | thesis's figure | our figure | criterion "
              "| same finding? |", "|---|---|---|---|---|"]
     lines += [f"| {v['experiment']} | {v['thesis']} | {v['ours']} | {v['criterion']} | "
-              f"{_verdict(v['holds'])} |" for v in summary]
+              f"{verdict_text(v['holds'])} |" for v in summary]
     for e, table, fig in sections:
         lines += ["", f"## {e.key}: {e.title} ({e.section})", "",
                   table.to_markdown(floatfmt=".4g") if len(table) else "(no runs)"]
@@ -133,9 +134,12 @@ def _html(sections, summary, quick, minutes) -> str:
     def cell(x):
         return f"<td>{html.escape(str(x))}</td>"
 
-    rows = "".join(f"<tr>{cell(v['experiment'])}{cell(v['thesis'])}{cell(v['ours'])}"
-                   f"{cell(v['criterion'])}<td class='{_verdict(v['holds']).replace(' ', '-')}'>"
-                   f"{_verdict(v['holds'])}</td></tr>" for v in summary)
+    def row(v):
+        text = verdict_text(v["holds"])
+        return (f"<tr>{cell(v['experiment'])}{cell(v['thesis'])}{cell(v['ours'])}"
+                f"{cell(v['criterion'])}<td class='{text.replace(' ', '-')}'>{text}</td></tr>")
+
+    rows = "".join(row(v) for v in summary)
     body = [f"<h1>hydrohex: the thesis reproduced</h1><p>{'Quick' if quick else 'Full'} run, "
             f"{minutes:.1f} min. Every verdict is the stated criterion evaluated on the "
             "metrics.</p><table><tr><th>experiment</th><th>thesis's figure</th><th>our "
@@ -176,5 +180,5 @@ def reproduce(out_dir: str | Path, *, quick: bool = False, keys=None, executor=N
 
 def summary_counts(summary: list[dict]) -> dict:
     """How many findings hold, do not hold, or could not be measured."""
-    values = np.array([_verdict(v["holds"]) for v in summary])
+    values = np.array([verdict_text(v["holds"]) for v in summary])
     return {k: int((values == k).sum()) for k in ("yes", "no", "not measured")}
