@@ -238,8 +238,7 @@ def _experiment(args: argparse.Namespace, repetitions: int | None = None) -> int
     if repetitions is not None:
         if repetitions < 1:
             raise ValueError(f"--repetitions {repetitions}: must be at least 1")
-        e = dataclasses.replace(e, repetitions=repetitions,
-                                quick={k: v for k, v in e.quick.items() if k != "repetitions"})
+        e = dataclasses.replace(e, repetitions=repetitions)
     out = args.output or Path("hydrohex-output") / e.key
     executor, client = _executor(args)
     try:

@@ -19,13 +19,11 @@ def belief(srs):
 
 @pytest.fixture(scope="module")
 def exact_valve(srs):
-    """The SRS with its valve at the design laps (2 µm on every edge, no manufacturing
-    error), so that the controller's Ĝ_A is the plant's G_A near null, as §4.3 assumes."""
-    import dataclasses
+    """The SRS with its valve at the design laps, so that the controller's Ĝ_A is the
+    plant's G_A near null, as §4.3 assumes."""
+    from hydrohex.simulation.rig import with_design_laps
 
-    spool = dataclasses.replace(srs.main_spool, underlap_1_m=2e-6, underlap_2_m=2e-6,
-                                underlap_3_m=2e-6, underlap_4_m=2e-6)
-    return dataclasses.replace(srs, main_spool=spool)
+    return with_design_laps(srs)
 
 
 def test_rig_mass_obeys_newton(srs):
@@ -38,12 +36,6 @@ def test_rig_mass_obeys_newton(srs):
     assert np.abs(x - q).max() < 1e-3 * np.ptp(q)
 
 
-def _cdp_time_constant(b):
-    """τ = P_s / (2 C_m K_c Φ_n) of eq. 3.36, C_m at mid-stroke, K_c = 0.5."""
-    c_m = b.bulk_modulus_pa / (b.piston_area_m2 * b.half_stroke_m + b.dead_volume_1_m3)
-    return b.supply_pressure_pa / (2 * c_m * 0.5 * b.flow_nominal_m3_s)
-
-
 @pytest.fixture(scope="module")
 def f1_errors(exact_valve, belief):
     """F1 (§2.4.3): the Chapter 2 rig — the main spool's edges with their design laps, spool
@@ -52,7 +44,7 @@ def f1_errors(exact_valve, belief):
     out after each), with the believed Φ_n nominal and +10 %."""
     from hydrohex.simulation.rig import normalised_force_error_rms
 
-    settle = 5 * _cdp_time_constant(belief)
+    settle = 5 * belief.cdp_time_constant_s()
 
     def error(ctrl, factor):
         ds = simulate_rig(exact_valve, ctrl, valve="ideal", indi=THEORETICAL, duration_s=2.0,
@@ -80,7 +72,7 @@ def test_f1_step_transients_are_the_same_first_order_response_for_both(exact_val
     that of eq. 3.36 for CdP."""
     from hydrohex.simulation.rig import normalised_force_error_rms
 
-    for ctrl, tau in (("indi", 1 / 120.0), ("cdp", _cdp_time_constant(belief))):
+    for ctrl, tau in (("indi", 1 / 120.0), ("cdp", belief.cdp_time_constant_s())):
         ds = simulate_rig(exact_valve, ctrl, valve="ideal", indi=THEORETICAL, duration_s=2.0)
         assert normalised_force_error_rms(ds) == pytest.approx(0.3 * np.sqrt(tau / 0.5),
                                                                rel=0.1)
@@ -161,6 +153,7 @@ def test_m3_line_resonance_needs_the_synchronised_filter(srs):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from hydrohex.analysis.metrics import dominant_frequency, force_errors
     from hydrohex.simulation import Scenario, simulate
 
     cases = {"no H_t": IndiSettings(filter_pressure=False),
@@ -171,14 +164,9 @@ def test_m3_line_resonance_needs_the_synchronised_filter(srs):
     for k, (name, settings) in enumerate(cases.items()):
         ds = simulate(Scenario(machine=srs, actuator="hydraulic", inner_controller="indi",
                                indi=settings, duration_s=17.0, record_period_s=2e-4))
-        window = ds.sel(time=slice(16.0, 17.0))
-        pl = window.load_pressure.values[:, 0]
-        freqs = np.fft.rfftfreq(pl.size, 2e-4)
-        spectrum = np.abs(np.fft.rfft(pl - pl.mean())) * 2 / pl.size
-        high = freqs > 50
-        err = (ds.force - ds.force_ref).sel(time=slice(15.0, None)).values / scale
-        out[name] = (freqs[high][np.argmax(spectrum[high])], spectrum[high].max(),
-                     float(np.sqrt(np.mean(err ** 2, axis=0)).mean()))
+        line = dominant_frequency(ds, start_s=16.0)
+        out[name] = (line["oscillation_hz"], line["oscillation_amplitude"],
+                     force_errors(ds, scale, 15.0)["force_error_rms"])
         ax = fig.add_subplot(3, 1, k + 1)
         short = ds.sel(time=slice(16.0, 16.1))
         ax.plot(short.time, short.load_pressure.values[:, 0] / 1e5, label="P_L")
@@ -219,21 +207,10 @@ def _indi_run(machine, duration_s=20.0):
 def test_f3_incremental_model_error_is_far_below_the_pseudo_control(srs, belief):
     """F3 (§4.5.2): on profile 2 without noise, the perturbation δ of eq. 4.30 — the part of
     the one-sample change of Ṗ_L that Ĝ_A Δu does not explain — is much smaller than v."""
-    ds = _indi_run(_quiet(srs)).sel(time=slice(15.0, 20.0))
-    b, period = belief, 2e-4
-    p_l = ds.load_pressure.values
-    u = ds.spool_position.values / b.spool_stroke_m
-    q = ds.jack_length.values - srs.stroke.neutral_length_m
-    v1 = b.piston_area_m2 * (b.half_stroke_m + q) + b.dead_volume_1_m3
-    v2 = b.piston_area_m2 * (b.half_stroke_m - q) + b.dead_volume_2_m3
-    g = (b.bulk_modulus_pa / v1 + b.bulk_modulus_pa / v2) * b.flow_nominal_m3_s * np.sqrt(
-        np.clip(1 - np.sign(u) * p_l / b.supply_pressure_pa, 0, None))  # eq. 4.31
-    p_dot = np.diff(p_l, axis=0) / period  # over each sample interval
-    # Ṗ_L over [k+1, k+2] minus over [k, k+1]; the spool moved by (u_{k+2} − u_k)/2 between
-    # the two intervals' mid-points
-    delta = np.diff(p_dot, axis=0) - g[1:-1] * 0.5 * (u[2:] - u[:-2])
-    v = ds.pseudo_control.values
-    assert np.sqrt(np.mean(delta ** 2)) < 0.1 * np.sqrt(np.mean(v ** 2))
+    from hydrohex.analysis.metrics import perturbation_ratio
+
+    r = perturbation_ratio(_indi_run(_quiet(srs)), belief, srs.stroke.neutral_length_m, 15.0)
+    assert r["delta_rms_pa_s"] < 0.1 * r["pseudo_control_rms_pa_s"]
 
 
 def test_constant_pressure_sensor_bias_shifts_the_indi_force_error_by_a_constant(srs):
@@ -271,8 +248,10 @@ def _average_rms(e):
 @pytest.fixture(scope="module")
 def srs_force_errors(srs_runs, belief):
     """Average RMS force error / (A_p P_s) after 15 s."""
+    from hydrohex.analysis.metrics import force_errors
+
     scale = belief.piston_area_m2 * belief.supply_pressure_pa
-    return {key: _average_rms(_settled((ds.force - ds.force_ref).values / scale, ds))
+    return {key: force_errors(ds, scale, 15.0)["force_error_rms"]
             for key, ds in srs_runs.items()}
 
 
@@ -307,11 +286,7 @@ def test_f6_indi_error_is_the_filter_lag_law_and_grows_with_the_mismatch(srs, sr
            + 2 * IndiSettings().filter_damping / (2 * np.pi * IndiSettings().filter_hz))
     ds = srs_runs["indi", 1.0]
     dt = float(ds.time[1] - ds.time[0])
-    q = ds.jack_length.values - srs.stroke.neutral_length_m
-    c_m = 0.5 * b.bulk_modulus_pa * (1 / (b.piston_area_m2 * (b.half_stroke_m + q)
-                                          + b.dead_volume_1_m3)
-                                     + 1 / (b.piston_area_m2 * (b.half_stroke_m - q)
-                                            + b.dead_volume_2_m3))
+    c_m = b.oil_stiffness(ds.jack_length.values - srs.stroke.neutral_length_m)
     lag = signal.cont2discrete(([1.0], [1.0, kp]), dt, method="bilinear")
     first_order = lambda x: signal.lfilter(lag[0].ravel(), lag[1], x, axis=0)
     tracking = first_order(np.gradient(ds.force_ref.values / b.piston_area_m2, dt, axis=0))
@@ -338,6 +313,7 @@ def test_srs_cdp_variant_with_the_reference_velocity_needs_little_derivative_gai
     the model-based CdP with K_D = 1e5 (measured 0.0166 and 0.0167); with the measured q̇
     and K_D = 3e3 the platform is nearly undamped (ζ ≈ K_D / (2 √(K_P m)) ≈ 0.06 per leg)
     and tracks far worse (measured 0.28)."""
+    from hydrohex.analysis.metrics import force_errors
     from hydrohex.control.inner import CdpSettings
     from hydrohex.simulation import Scenario, simulate
 
@@ -347,7 +323,7 @@ def test_srs_cdp_variant_with_the_reference_velocity_needs_little_derivative_gai
         ds = simulate(Scenario(machine=srs, actuator="hydraulic", inner_controller="cdp",
                                duration_s=20.0, kd_n_s_m=3e3,
                                cdp=CdpSettings(reference_velocity=reference_velocity)))
-        return _average_rms(_settled((ds.force - ds.force_ref).values / scale, ds))
+        return force_errors(ds, scale, 15.0)["force_error_rms"]
 
     srs_variant = error(True)
     assert srs_variant == pytest.approx(srs_force_errors["cdp", 1.0], rel=0.15)

@@ -32,5 +32,9 @@ def test_quick_reproduce_covers_every_experiment_with_computed_verdicts(tmp_path
                   for v in rp.verdicts(e, rp.level_table(table, e))]
     assert [v["holds"] for v in recomputed] == [v["holds"] for v in summary]
     assert all(v["holds"] is not None for v in summary)  # every finding measured
-    counts = rp.summary_counts(summary)
-    assert counts["yes"] >= 24  # measured: 28 of 31 (F6-INDI, O1 and O3-INDI differ)
+    # the findings our model does not share, each explained in the README: a change of
+    # physics or control that flips any verdict shows here
+    differ = {(v["experiment"], v["thesis"][:20]) for v in summary if not v["holds"]}
+    assert differ == {("F6", "INDI equivalent to n"), ("O1", "max z error 0.88 mm "),
+                      ("O3", "dual INDI 0.42 mm no"), ("F9", "INDI 2.5 % max force"),
+                      ("S5", "mass offsets −30 … +")}

@@ -36,12 +36,13 @@ def leg_errors(ds: xr.Dataset, start_s: float = 0.0) -> dict:
 
 def cartesian_errors(ds: xr.Dataset, mech, start_s: float = 0.0) -> dict:
     """Pose errors with the pose reconstructed from the jack lengths by forward kinematics,
-    as on the SRS (§5.5.3): RMS and maximum z, maximum horizontal (x-y) position, maximum
-    pitch and maximum attitude error."""
+    as on the SRS (§5.5.3): RMS and maximum z, maximum position (3-D) and horizontal (x-y)
+    error, maximum pitch and maximum attitude error."""
     pose = forward_kinematics_series(_after(ds, "jack_length", start_s), mech)
     e = pose - _after(ds, "pose_ref", start_s)
     return {"z_error_rms_m": float(np.sqrt(np.mean(e[:, 2] ** 2))),
             "z_error_max_m": float(np.abs(e[:, 2]).max()),
+            "position_error_max_m": float(np.linalg.norm(e[:, :3], axis=1).max()),
             "horizontal_error_max_m": float(np.linalg.norm(e[:, :2], axis=1).max()),
             "pitch_error_max_rad": float(np.abs(e[:, 4]).max()),
             "attitude_error_max_rad": float(np.abs(e[:, 3:]).max())}
@@ -64,11 +65,11 @@ def perturbation_ratio(ds: xr.Dataset, belief, neutral_length_m: float,
     p_l = _after(ds, "load_pressure", start_s)
     u = _after(ds, "spool_position", start_s) / b.spool_stroke_m
     q = _after(ds, "jack_length", start_s) - neutral_length_m
-    v1 = b.piston_area_m2 * (b.half_stroke_m + q) + b.dead_volume_1_m3
-    v2 = b.piston_area_m2 * (b.half_stroke_m - q) + b.dead_volume_2_m3
-    g = (b.bulk_modulus_pa / v1 + b.bulk_modulus_pa / v2) * b.flow_nominal_m3_s * np.sqrt(
+    g = 2 * b.oil_stiffness(q) * b.flow_nominal_m3_s * np.sqrt(  # eq. 4.31
         np.clip(1 - np.sign(u) * p_l / b.supply_pressure_pa, 0, None))
-    p_dot = np.diff(p_l, axis=0) / period
+    p_dot = np.diff(p_l, axis=0) / period  # over each sample interval
+    # Ṗ_L over [k+1, k+2] minus over [k, k+1]; the spool moved by (u_{k+2} − u_k)/2 between
+    # the two intervals' mid-points
     delta = np.diff(p_dot, axis=0) - g[1:-1] * 0.5 * (u[2:] - u[:-2])
     v = _after(ds, "pseudo_control", start_s)
     return {"delta_rms_pa_s": float(np.sqrt(np.mean(delta ** 2))),

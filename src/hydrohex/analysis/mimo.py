@@ -26,20 +26,12 @@ from hydrohex.parameters import MachineParameters, pack_mechanics
 STABILITY_BOUND = 0.5
 
 
-def _pose(pose) -> np.ndarray:
-    p = np.asarray(pose, dtype=float)
-    if p.shape != (6,) or not np.all(np.isfinite(p)):
-        raise ValueError(f"pose must be 6 finite numbers [x, y, z, roll, pitch, yaw]; got {pose!r}")
-    return p
-
-
 def effectiveness(machine: MachineParameters, pose, legs: bool = True) -> np.ndarray:
     """G = J M⁻¹ Jᵀ (eq. 5.3) of ``machine`` at ``pose``: q̈ per unit leg force (1/kg)."""
     from hydrohex.mechanics import dynamics_terms, jacobian
 
-    pose = _pose(pose)
     mech = pack_mechanics(machine, legless=not legs)
-    jac = jacobian(pose, mech)
+    jac = jacobian(pose, mech)  # checks the pose
     mass = dynamics_terms(pose, np.zeros(6), mech, legs=legs).mass_matrix
     return jac @ np.linalg.solve(mass, jac.T)
 

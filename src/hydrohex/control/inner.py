@@ -60,6 +60,18 @@ class HydraulicBelief:
             leakage_m3_s_pa=0.5 * (act.leakage_b3_m3_s_pa + act.leakage_b4_m3_s_pa),
             spool_stroke_m=spool.stroke_max_m)
 
+    def oil_stiffness(self, q):
+        """C_m(q) = ½ (E/V_1 + E/V_2) (Pa/m³, eq. 4.3), V_1,2 = A_p (q_max ± q) + V_l1,2;
+        ``q`` the jack displacement from mid-stroke (m), scalar or array."""
+        v1 = self.piston_area_m2 * (self.half_stroke_m + q) + self.dead_volume_1_m3
+        v2 = self.piston_area_m2 * (self.half_stroke_m - q) + self.dead_volume_2_m3
+        return 0.5 * (self.bulk_modulus_pa / v1 + self.bulk_modulus_pa / v2)
+
+    def cdp_time_constant_s(self, kc: float = 0.5, q: float = 0.0) -> float:
+        """τ = P_s / (2 C_m K_c Φ_n) of the closed CdP loop, eq. 3.36, at ``q``."""
+        return self.supply_pressure_pa / (2 * self.oil_stiffness(q) * kc
+                                          * self.flow_nominal_m3_s)
+
     def scaled(self, **factors: float) -> HydraulicBelief:
         """A copy with fields multiplied, e.g. ``scaled(flow_nominal_m3_s=1.1)`` (+10 %)."""
         return dataclasses.replace(

@@ -80,13 +80,9 @@ def believed_mechanics(machine: MachineParameters, *, mass_scale: float = 1.0,
 
 def inverse_effectiveness(belief: MachineParameters, pose, legs: bool = False) -> np.ndarray:
     """Ĝ⁻¹ = J⁻ᵀ M̂ J⁻¹ of a belief at ``pose`` (6×6, kg), for the constant-Ĝ option."""
-    from hydrohex.mechanics import dynamics_terms, jacobian
+    from hydrohex.analysis.mimo import effectiveness
 
-    mech = pack_mechanics(belief, legless=not legs)
-    jac = jacobian(np.asarray(pose, dtype=float), mech)
-    mass = dynamics_terms(np.asarray(pose, dtype=float), np.zeros(6), mech, legs=legs).mass_matrix
-    jinv = np.linalg.inv(jac)
-    return np.ascontiguousarray(jinv.T @ mass @ jinv)
+    return np.ascontiguousarray(np.linalg.inv(effectiveness(belief, pose, legs)))
 
 
 def pack_outer(belief: MachineParameters, with_legs: bool, period_s: float, kp_n_m: float,

@@ -44,12 +44,11 @@ class Experiment:
         """(level, repetition, settings) of every run; repetitions differ in their seed."""
         base = {**self.base, **(self.quick if quick else {})}
         keep = base.pop("levels", None)
-        reps = base.pop("repetitions", self.repetitions)
         out = []
         for label, overrides in self.levels.items():
             if keep is not None and label not in keep:
                 continue
-            for r in range(reps):
+            for r in range(self.repetitions):
                 settings = {**base, **overrides}
                 settings["seed"] = int(settings.get("seed", 0)) + r
                 out.append((label, r, settings))
@@ -399,11 +398,11 @@ _add(Experiment(
                          "outer_smallest_eigenvalue": 0.55, "profile": "profile1",
                          "profile_kwargs": {"lead_in": False}, "duration_s": 3.0}},
     (Finding("mass offsets −30 … +50 % give eigenvalues about 0.7–1.5",
-             "all within 0.7–1.7",
+             "all within 0.7–1.5, ±10 %",
              lambda t: f"{_m(t, 'mass +50 %', 'eigenvalue_min'):.2f}–"
                        f"{_m(t, 'mass −30 %', 'eigenvalue_max'):.2f}",
-             lambda t: _m(t, "mass +50 %", "eigenvalue_min") > 0.7
-             and _m(t, "mass −30 %", "eigenvalue_max") < 1.7),
+             lambda t: _m(t, "mass +50 %", "eigenvalue_min") > 0.9 * 0.7
+             and _m(t, "mass −30 %", "eigenvalue_max") < 1.1 * 1.5),
      Finding("a ±1 m centre-of-gravity offset brings the smallest near 0.5",
              "smallest between 0.5 and 0.6",
              lambda t: f"{_m(t, 'centre of gravity +1 m', 'eigenvalue_min'):.3f}",

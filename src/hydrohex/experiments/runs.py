@@ -90,12 +90,6 @@ def check_settings(settings: dict, where: str = "scenario") -> dict:
     return settings
 
 
-def _design_laps(machine: MachineParameters) -> MachineParameters:
-    spool = dataclasses.replace(machine.main_spool, underlap_1_m=2e-6, underlap_2_m=2e-6,
-                                underlap_3_m=2e-6, underlap_4_m=2e-6)
-    return dataclasses.replace(machine, main_spool=spool)
-
-
 def _sensors(machine: MachineParameters, s: dict) -> MachineParameters:
     sensors = machine.sensors
     changes = {}
@@ -192,12 +186,12 @@ def _engine(settings: dict, machine: MachineParameters | None):
 
 
 def _rig(settings: dict, machine: MachineParameters | None):
-    from hydrohex.simulation.rig import normalised_force_error_rms, simulate_rig
+    from hydrohex.simulation.rig import normalised_force_error_rms, simulate_rig, with_design_laps
 
     s = settings
     truth = machine or load_parameters()
     if s.get("design_laps", True):
-        truth = _design_laps(truth)
+        truth = with_design_laps(truth)
     nominal = HydraulicBelief.from_machine(truth)
     belief = nominal.scaled(flow_nominal_m3_s=float(s.get("flow_belief_scale", 1.0)))
     indi = (IndiSettings(kp_per_s=120.0, use_spool_measurement=False, filter_pressure=False)
@@ -206,10 +200,7 @@ def _rig(settings: dict, machine: MachineParameters | None):
     ds = simulate_rig(truth, s.get("controller", "indi"), belief=belief, indi=indi,
                       valve=s.get("valve", "ideal"), duration_s=float(s.get("duration_s", 2.0)),
                       period_s=float(s.get("period_s", 2e-4)))
-    # 5 time constants of the nominal CdP loop (eq. 3.36), the slower of the two
-    b = nominal
-    c_m = b.bulk_modulus_pa / (b.piston_area_m2 * b.half_stroke_m + b.dead_volume_1_m3)
-    settle = 5 * b.supply_pressure_pa / (2 * c_m * 0.5 * b.flow_nominal_m3_s)
+    settle = 5 * nominal.cdp_time_constant_s()  # the nominal CdP loop: the slower of the two
     return {"force_error_rms": normalised_force_error_rms(ds),
             "force_error_between_steps": normalised_force_error_rms(ds, settle_s=settle)}, ds
 

@@ -58,9 +58,9 @@ def _force_scale_n() -> float:
                                           - srs.supply.return_pressure_pa)
 
 
-def _signal(ds, kind: str):
+def _signal(ds, kind: str, scale_n: float):
     if kind == "force_error":
-        return ((ds.force - ds.force_ref).isel(leg=0) / _force_scale_n(),
+        return ((ds.force - ds.force_ref).isel(leg=0) / scale_n,
                 "(F − F_ref)/(A_p P_s), leg 1")
     if kind == "z_error":
         return (ds.pose - ds.pose_ref).isel(dof=2) * 1e3, "z error (mm)"
@@ -85,7 +85,7 @@ def figure(experiment: Experiment, out_dir: Path) -> Path | None:
     if experiment.figure is None:
         return None
     fig, ax = plt.subplots(figsize=(9, 3.6), constrained_layout=True)
-    label = ""
+    label, scale_n = "", _force_scale_n()
     for level in experiment.levels:
         path = out_dir / "runs" / f"{Task(experiment.key, level, 0, {}).run_id}.nc"
         if not path.exists():
@@ -96,7 +96,7 @@ def figure(experiment: Experiment, out_dir: Path) -> Path | None:
                 signal = (ds.force - ds.force_ref) / ds.attrs["force_scale_n"]
                 label = "(F − F_ref)/(A_p P_s)"
             else:
-                signal, label = _signal(ds, experiment.figure)
+                signal, label = _signal(ds, experiment.figure, scale_n)
             ax.plot(signal.time, signal.values, lw=0.8, label=level)
     ax.set_xlabel("time (s)")
     ax.set_ylabel(label)

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from hydrohex.mechanics import forward_kinematics_series, joint_trajectory
+from hydrohex.mechanics import joint_trajectory
 from hydrohex.simulation import kernels as sk
 
 DOFS = ["x", "y", "z", "roll", "pitch", "yaw"]
@@ -109,14 +109,9 @@ def tracking_metrics(ds: xr.Dataset, mech, start_s: float = 0.0) -> pd.Series:
     The Cartesian pose is reconstructed from the jack lengths with forward kinematics, as
     the thesis does (§5.5.3), and compared with the reference pose.
     """
-    sel = ds.sel(time=slice(start_s, None))
-    leg_err = (sel.jack_length - sel.jack_length_ref).values
-    pose_fk = forward_kinematics_series(sel.jack_length.values, mech)
-    cart_err = pose_fk - sel.pose_ref.values
-    return pd.Series({
-        "leg_error_max_m": float(np.abs(leg_err).max()),
-        "leg_error_rms_m": float(np.sqrt(np.mean(leg_err**2))),
-        "position_error_max_m": float(np.linalg.norm(cart_err[:, :3], axis=1).max()),
-        "attitude_error_max_rad": float(np.abs(cart_err[:, 3:]).max()),
-        "z_error_rms_m": float(np.sqrt(np.mean(cart_err[:, 2] ** 2))),
-    })
+    from hydrohex.analysis import metrics
+
+    cart = metrics.cartesian_errors(ds, mech, start_s)
+    return pd.Series({**metrics.leg_errors(ds, start_s),
+                      **{k: cart[k] for k in ("position_error_max_m", "attitude_error_max_rad",
+                                              "z_error_rms_m")}})

@@ -8,6 +8,8 @@ Chapter 2 comparison of INDI and CdP (experiment F1) and for the INDI stability 
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import xarray as xr
 
@@ -23,6 +25,15 @@ from hydrohex.parameters import MachineParameters
 from hydrohex.simulation import blocks, plant
 from hydrohex.simulation import rig_kernels as rk
 from hydrohex.simulation.run import SimulationError
+
+
+def with_design_laps(machine: MachineParameters, lap_m: float = 2e-6) -> MachineParameters:
+    """The machine with every main-spool edge at its design lap (``srs.toml``: 2 µm, no
+    manufacturing error): the valve of the Chapter 2 rig, and the one for which a
+    controller's Ĝ_A equals the plant's G_A near null (§4.3)."""
+    spool = dataclasses.replace(machine.main_spool, underlap_1_m=lap_m, underlap_2_m=lap_m,
+                                underlap_3_m=lap_m, underlap_4_m=lap_m)
+    return dataclasses.replace(machine, main_spool=spool)
 
 
 def simulate_rig(machine: MachineParameters, controller: str = "indi", *,
