@@ -17,6 +17,7 @@ import numpy as np
 from numba import njit
 
 from benchmarks.common import best_of, write
+from hydrohex import blocks
 from hydrohex.control import force, motion, outer
 from hydrohex.control.inner import (
     CdpSettings,
@@ -30,27 +31,27 @@ from hydrohex.mechanics import kernels as mk
 from hydrohex.parameters import load_parameters, pack_mechanics
 from hydrohex.simulation import kernels as sk
 
-CODES = {"indi": sk.INNER_INDI, "cdp": sk.INNER_CDP, "pid": sk.INNER_PID}
-OUTER_CODES = {"indi": sk.OUTER_INDI, "feedforward_pd": sk.OUTER_FEEDFORWARD_PD,
-               "computed_torque": sk.OUTER_COMPUTED_TORQUE}
+INNER = ("indi", "cdp", "pid")
+OUTER = ("indi", "feedforward_pd", "computed_torque")
 
 
 @njit(cache=True)
-def _loop(code, state, meas, force_ref, qd_ref, p, out, n):
+def _loop(step, state, meas, force_ref, qd_ref, p, out, n):
+    diag = np.zeros(6)
     acc = 0.0
     for k in range(n):
         meas[0] = 1e6 + 10.0 * (k % 100)
-        sk.inner_step(code, state, meas, force_ref, qd_ref, p, out)
+        step(state, meas, force_ref, qd_ref, p, out, diag)
         acc += out[0]
     return acc
 
 
 @njit(cache=True)
-def _outer_loop(code, state, meas, q0, reference, p, work, out, n):
+def _outer_loop(step, state, meas, q0, reference, p, work, out, n):
     acc = 0.0
     for k in range(n):
         meas[0] = q0 + 1e-6 * (k % 100)  # a moving first leg: the FK has work to do
-        sk.outer_step(code, state, meas, reference, p, work, out)
+        step(state, meas, reference, p, work, out)
         acc += out[0]
     return acc
 
@@ -62,7 +63,8 @@ def outer_costs(params, n: int = 20_000) -> dict:
     reference = np.concatenate([pose, np.full(6, 0.01), np.zeros(6), q, np.zeros(12)])
     meas = np.concatenate([q, np.zeros(6), np.full(6, 1e4)])
     result = {}
-    for name, code in OUTER_CODES.items():
+    for name in OUTER:
+        code = blocks.resolve("outer_controller", name).step
         p = outer.pack_outer(params, name != "indi", 1e-3, 8e5, 1e5,
                              outer.IndiMotionSettings(), outer.ComputedTorqueSettings())
         state, work, out = motion.make_state(p), mk.make_work(), np.zeros(6)
@@ -84,7 +86,8 @@ def main() -> dict:
     force_ref, qd_ref, out = np.full(6, 2600.0), np.full(6, 0.1), np.zeros(6)
     n = 200_000
     result = {}
-    for name, code in CODES.items():
+    for name in INNER:
+        code = blocks.resolve("inner_controller", name).step
         state = force.make_state(p)
         force.init_state(state, meas, force_ref, p)
         _loop(code, state, meas, force_ref, qd_ref, p, out, 10)

@@ -8,22 +8,21 @@ from numba import njit
 from hydrohex import trajectories
 from hydrohex.parameters import pack_mechanics
 from hydrohex.simulation import Scenario
-from hydrohex.simulation import hydraulic_plant as hp
 from hydrohex.simulation import kernels as sk
-from hydrohex.simulation.run import _initial_plant, _reference
+from hydrohex.simulation.run import _reference, initial_plant
 
 
 @njit(cache=True)
 def _run(x, command, t0, dt, n_steps, plant, w, record_every, states, xm):
-    n_nodes = 2 * plant.n_sub
+    for i in range(6):
+        w.command[i] = command[i]
     for n in range(n_steps):
         if n % record_every == 0:
             k = n // record_every
             states[k, :] = x
             xm[k, :] = w.xm_nodes[0, :]
-        hp.advance_valves(w.valve_x, command, t0 + n * dt, dt, n_nodes, plant.valve_per_node,
-                          plant.hyd, w.vstages, w.vxs, w.xm_nodes, w.ps_nodes)
-        sk.rk4_step(x, command, plant, w, dt)
+        plant.legs.advance(w, t0 + n * dt, dt, plant)
+        sk.rk4_step(x, command, plant, w, t0 + n * dt, dt)
         status, _ = sk._check(x, plant, w, True)
         if status != sk.STATUS_OK:
             return n
@@ -35,7 +34,7 @@ def assembled(machine, **kwargs):
     scn = Scenario(machine=machine, trajectory=trajectories.profile1(), actuator="hydraulic",
                    **kwargs)
     jt, _ = _reference(scn, np.zeros(1), pack_mechanics(scn.machine))
-    return scn, *_initial_plant(scn, jt)
+    return scn, *initial_plant(scn, jt)
 
 
 def step_open_loop(plant, x, w, command, duration_s, dt=2e-4, record_every=1, t0=0.0):

@@ -16,12 +16,13 @@ from typing import NamedTuple
 import numpy as np
 
 from hydrohex import trajectories
+from hydrohex.core.integrate import numerical_jacobian
 from hydrohex.mechanics import joint_trajectory
 from hydrohex.simulation import Scenario
 from hydrohex.simulation import hydraulic_plant as hp
 from hydrohex.simulation import kernels as sk
-from hydrohex.simulation.plant import numerical_jacobian
-from hydrohex.simulation.run import _initial_plant
+from hydrohex.simulation.plant import layout_of
+from hydrohex.simulation.run import initial_plant
 
 
 class LinearPlant(NamedTuple):
@@ -46,7 +47,7 @@ def linearise(scn: Scenario, pose=None) -> LinearPlant:
 
     mech = pack_mechanics(scn.machine, legless=scn.mechanics == "legless")
     jt = joint_trajectory(t, pose[None, :], np.zeros((1, 6)), np.zeros((1, 6)), mech)
-    pl, x0, w, _ = _initial_plant(scn, jt)
+    pl, x0, w, _ = initial_plant(scn, jt)
     h = pl.hyd
     p_s = float(h.supply_values[0])
     w.ps_nodes[:] = p_s
@@ -69,9 +70,11 @@ def linearise(scn: Scenario, pose=None) -> LinearPlant:
         um[j] -= du
         b[:, j] = (f(x0, up) - f(x0, um)) / (2 * du)
     c = np.zeros((12, n))
+    layout = layout_of(h)
     for i in range(6):
-        o = 12 + i * h.n_leg
-        xl = x0[o:o + h.n_leg]
+        leg = layout.leg(i)
+        o = leg.start
+        xl = x0[leg]
         for j in range(h.n_leg):
             step = 1.0 if j >= 2 * h.n_line or j % 2 == 0 else 1e-6
             xp, xm = xl.copy(), xl.copy()
@@ -79,8 +82,7 @@ def linearise(scn: Scenario, pose=None) -> LinearPlant:
             xm[j] -= step
             (p1p, p2p), (p1m, p2m) = hp.port_pressures(xp, 0, h), hp.port_pressures(xm, 0, h)
             c[i, o + j] = ((p1p - p2p) - (p1m - p2m)) / (2 * step)
-        c[6 + i, o + 2 * h.n_line] = 1.0
-        c[6 + i, o + 2 * h.n_line + 1] = -1.0
+        c[6 + i, layout.chambers(i)] = (1.0, -1.0)
     return LinearPlant(a, b, c, x0)
 
 

@@ -1,14 +1,16 @@
 """Inner-loop (force) controllers as discrete kernels: INDI, NDI/CdP, PID, a plain P loop.
 
 All six actuators are controlled at once. Every controller has the signature
-``step(state, measurement, force_ref, qd_ref, p, out)`` with all memory in ``state`` (an
-:class:`InnerState`), and its own belief of the hydraulics in ``p`` (never the plant's
+``step(state, measurement, force_ref, qd_ref, p, out, diag)`` with all memory in ``state``
+(an :class:`InnerState`), and its own belief of the hydraulics in ``p`` (never the plant's
 parameters). The output is the normalised valve command u = x_m / x_m,max ∈ [−1, 1].
 
 measurement : (24,) measured load pressure P_L (6, Pa), main-spool position x_m (6, m),
     jack velocity q̇ (6, m/s) and jack displacement from mid-stroke q (6, m).
 force_ref : (6,) leg force references of the outer loop (N).
 qd_ref : (6,) reference jack velocities of the outer loop (m/s), for the SRS's CdP variant.
+out : (6,) the commands.  diag : (6,) a diagnostic per leg that the engine records (INDI,
+    NDI: the pseudo-control v, Pa/s; untouched by the others).
 
 The hydraulic model the model-based parts use is thesis eq. 4.2–4.5:
 Ṗ_L = 2 C_m(q) (Φ_n √(1 − sgn(x_m) P_L/P_s) u − C_l P_L − A_p q̇),
@@ -43,8 +45,6 @@ class InnerParams(NamedTuple):
     PID (eq. 2.26): ``pid_kp`` (1/N), ``pid_ki`` (1/(N s)), ``pid_kd`` (s/N), ``pid_filter``
     (n, 5) third-order low-pass sections.
     P loop: ``pressure_gain`` (-).
-    ``command_offset`` (6,) normalised offsets Δ_v added to every controller's command at
-    the valve input: the valve calibration of thesis §5.5.2 (zero until calibrated).
     """
 
     area: float
@@ -73,7 +73,6 @@ class InnerParams(NamedTuple):
     pid_kd: float
     pid_filter: np.ndarray
     pressure_gain: float
-    command_offset: tuple
 
 
 class InnerState(NamedTuple):
@@ -89,14 +88,13 @@ class InnerState(NamedTuple):
     a: np.ndarray  # (6,) scratch
     b: np.ndarray  # (6,) scratch
     c: np.ndarray  # (6,) scratch
-    pseudo_control: np.ndarray  # (6,) last v of INDI/NDI (Pa/s), for diagnostics
 
 
 def make_state(p: InnerParams) -> InnerState:
     """Zeroed controller memory for the filters of ``p``."""
     z = np.zeros
     return InnerState(z((6, p.ht.shape[0], 2)), z((6, p.ht.shape[0], 2)), z(6), z(6),
-                      z((6, p.pid_filter.shape[0], 2)), z(6), z(6), z(6), z(6), z(6), z(6))
+                      z((6, p.pid_filter.shape[0], 2)), z(6), z(6), z(6), z(6), z(6))
 
 
 @njit(cache=True, error_model="numpy")
@@ -107,7 +105,7 @@ def init_state(state, measurement, force_ref, p):
         state.a[i] = pl[i]
         state.command[i] = measurement[6 + i] / p.spool_stroke
         state.pid_integral[i] = 0.0
-        state.pid_error[i] = force_ref[i] - p.area * pl[i]
+        state.pid_error[i] = 0.0  # starts in steady state: F_ref = A_p P_L
         state.b[i] = 0.0
     filters.sos_init_steady(p.ht, state.pressure_filter, state.a)
     filters.diff_init(state.diff, state.a)
@@ -115,7 +113,7 @@ def init_state(state, measurement, force_ref, p):
     filters.sos_init_steady(p.pid_filter, state.pid_filter, state.b)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def oil_stiffness(q, p):
     """C_m(q) = ½ (E/V_1 + E/V_2) of the belief (Pa/m³), eq. 4.3."""
     v1 = p.area * (p.half_stroke + q) + p.dead_volume_1
@@ -123,7 +121,7 @@ def oil_stiffness(q, p):
     return 0.5 * (p.bulk_modulus / v1 + p.bulk_modulus / v2)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def control_effectiveness(q, p_l, x_m, p):
     """Ĝ_A = 2 C_m Φ_n √(1 − sgn(x_m) P_L/P_s) (eq. 4.31), floored (Pa/s per unit u)."""
     full = 2.0 * oil_stiffness(q, p) * p.flow_nominal
@@ -134,7 +132,7 @@ def control_effectiveness(q, p_l, x_m, p):
 
 
 @njit(cache=True, error_model="numpy")
-def indi_step(state, measurement, force_ref, qd_ref, p, out):
+def indi_step(state, measurement, force_ref, qd_ref, p, out, diag):
     """Practical INDI (thesis eq. 4.32, 4.34, Fig. 4.8):
 
     u = u_0,f + Ĝ_A⁻¹ (v − Ṗ_L,f),  v = K_p (F_ref / A_p − P_L),
@@ -160,13 +158,13 @@ def indi_step(state, measurement, force_ref, qd_ref, p, out):
         g = control_effectiveness(measurement[18 + i], pl[i], out[i], p)
         u = u0[i] + (v - dpf[i]) / g
         u = min(1.0, max(-1.0, u))
-        state.pseudo_control[i] = v
+        diag[i] = v
         state.command[i] = u
         out[i] = u
 
 
 @njit(cache=True, error_model="numpy")
-def cdp_step(state, measurement, force_ref, qd_ref, p, out):
+def cdp_step(state, measurement, force_ref, qd_ref, p, out, diag):
     """NDI / cascaded-ΔP control of the SRS (thesis eq. 3.35, 4.36):
 
     u = (K_v q̇ + K_c (F_ref/(A_p P_s) − P_L/P_s) + K_L P_L) / √(1 − sgn(u) P_L/P_s),
@@ -182,7 +180,7 @@ def cdp_step(state, measurement, force_ref, qd_ref, p, out):
         sign = 1.0 if num >= 0.0 else -1.0
         root = max(1.0 - sign * pl / ps, p.gain_floor * p.gain_floor)
         u = num / (p.gain_scale * np.sqrt(root))
-        state.pseudo_control[i] = 2.0 * oil_stiffness(measurement[18 + i], p) * p.kc \
+        diag[i] = 2.0 * oil_stiffness(measurement[18 + i], p) * p.kc \
             * p.flow_nominal * (force_ref[i] / p.area - pl) / ps
         u = min(1.0, max(-1.0, u))
         state.command[i] = u
@@ -190,7 +188,7 @@ def cdp_step(state, measurement, force_ref, qd_ref, p, out):
 
 
 @njit(cache=True, error_model="numpy")
-def pid_step(state, measurement, force_ref, qd_ref, p, out):
+def pid_step(state, measurement, force_ref, qd_ref, p, out, diag):
     """PID on the force error with a third-order low-pass (thesis eq. 2.26):
 
     u = (k_p + k_i/s + k_d s) (ω_0/(s + ω_0))³ (F_ref − A_p P_L),
@@ -212,10 +210,22 @@ def pid_step(state, measurement, force_ref, qd_ref, p, out):
 
 
 @njit(cache=True, error_model="numpy")
-def pressure_p_step(state, measurement, force_ref, qd_ref, p, out):
+def pressure_p_step(state, measurement, force_ref, qd_ref, p, out, diag):
     """Plain proportional load-pressure loop: u = clip(K (F_ref/A_p − P_L)/P_s, −1, 1)."""
     for i in range(6):
         u = p.pressure_gain * (force_ref[i] / p.area - measurement[i]) / p.supply_pressure
         u = min(1.0, max(-1.0, u))
         state.command[i] = u
         out[i] = u
+
+
+@njit(cache=True, error_model="numpy")
+def passthrough_init(state, measurement, force_ref, p):
+    """Force-source legs: nothing to start."""
+
+
+@njit(cache=True, error_model="numpy")
+def passthrough_step(state, measurement, force_ref, qd_ref, p, out, diag):
+    """Force-source legs: the command is the force reference (N)."""
+    for i in range(6):
+        out[i] = force_ref[i]

@@ -141,8 +141,7 @@ _UNIT_BELIEF = HydraulicBelief(1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0)
 
 
 def pack_inner(belief: HydraulicBelief | None, period_s: float, indi: IndiSettings,
-               cdp: CdpSettings, pid: PidSettings, pressure_gain: float,
-               command_offset=(0.0,) * 6) -> InnerParams:
+               cdp: CdpSettings, pid: PidSettings, pressure_gain: float) -> InnerParams:
     """The kernels' :class:`InnerParams`.
 
     Without a hydraulic belief (a force-source run on a machine without hydraulic
@@ -169,5 +168,4 @@ def pack_inner(belief: HydraulicBelief | None, period_s: float, indi: IndiSettin
         pid_kp=float(pid.kp_per_n), pid_ki=float(pid.ki_per_n_s), pid_kd=float(pid.kd_s_per_n),
         pid_filter=np.ascontiguousarray(filters.third_order_lowpass(pid.filter_hz, period_s)),
         pressure_gain=float(pressure_gain),
-        command_offset=tuple(float(v) for v in command_offset),
     )

@@ -22,6 +22,8 @@ import math
 import numpy as np
 from numba import njit
 
+from hydrohex.core import stable_identity
+from hydrohex.core.integrate import SIXTHS, rk4
 from hydrohex.hydraulics import valves as vk
 from hydrohex.parameters.machine import ParameterError
 from hydrohex.parameters.valves import (
@@ -76,56 +78,22 @@ def null_state(valve_name: str, params, p_s: float,
 
 
 @njit(cache=True, error_model="numpy")
-def _rk4_three_stage(x, u, dt, p_s, p_t, vp, out):
-    """RK4 with the command at stage times: u[2k], u[2k+1], u[2k+1], u[2k+2]; out (n+1, 8)."""
-    n = out.shape[0] - 1
-    m = x.shape[0]
-    k1 = np.zeros(m)
-    k2 = np.zeros(m)
-    k3 = np.zeros(m)
-    k4 = np.zeros(m)
-    xs = np.zeros(m)
-    out[0] = x
-    for i in range(n):
-        vk.three_stage_derivatives(x, u[2 * i], p_s, p_t, vp, k1)
-        for j in range(m):
-            xs[j] = x[j] + 0.5 * dt * k1[j]
-        vk.three_stage_derivatives(xs, u[2 * i + 1], p_s, p_t, vp, k2)
-        for j in range(m):
-            xs[j] = x[j] + 0.5 * dt * k2[j]
-        vk.three_stage_derivatives(xs, u[2 * i + 1], p_s, p_t, vp, k3)
-        for j in range(m):
-            xs[j] = x[j] + dt * k3[j]
-        vk.three_stage_derivatives(xs, u[2 * i + 2], p_s, p_t, vp, k4)
-        for j in range(m):
-            x[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-        out[i + 1] = x
+def _rates(x, t, node, ctx, dx):
+    """One valve under a command tabulated at the half steps (``node`` indexes it)."""
+    derivatives, u, p_s, p_t, vp = ctx
+    derivatives(x, 0, u[node], p_s, p_t, vp, dx)
 
 
 @njit(cache=True, error_model="numpy")
-def _rk4_second_order(x, u, dt, vp, out):
-    """As :func:`_rk4_three_stage` for the second-order valve; out (n+1, 2)."""
+def _integrate(rates, derivatives, x, u, dt, p_s, p_t, vp, out):
+    """RK4 with the command at stage times: u[2k], u[2k+1], u[2k+1], u[2k+2]; out (n+1, m)."""
     n = out.shape[0] - 1
     m = x.shape[0]
-    k1 = np.zeros(m)
-    k2 = np.zeros(m)
-    k3 = np.zeros(m)
-    k4 = np.zeros(m)
-    xs = np.zeros(m)
+    k1, k2, k3, k4, xs = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
+    ctx = (derivatives, u, p_s, p_t, vp)
     out[0] = x
     for i in range(n):
-        vk.second_order_derivatives(x, u[2 * i], vp, k1)
-        for j in range(m):
-            xs[j] = x[j] + 0.5 * dt * k1[j]
-        vk.second_order_derivatives(xs, u[2 * i + 1], vp, k2)
-        for j in range(m):
-            xs[j] = x[j] + 0.5 * dt * k2[j]
-        vk.second_order_derivatives(xs, u[2 * i + 1], vp, k3)
-        for j in range(m):
-            xs[j] = x[j] + dt * k3[j]
-        vk.second_order_derivatives(xs, u[2 * i + 2], vp, k4)
-        for j in range(m):
-            x[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        rk4(rates, x, i * dt, dt, 1, 2 * i, ctx, k1, k2, k3, k4, xs, SIXTHS)
         out[i + 1] = x
 
 
@@ -147,9 +115,9 @@ def simulate(valve_name: str, params, u_half: np.ndarray, dt: float, p_s: float,
          else np.array(x0, dtype=float))
     out = np.zeros((n + 1, x.shape[0]))
     if valve_name == "three_stage":
-        _rk4_three_stage(x, u_half, dt, p_s, p_t, vp, out)
+        _integrate(_rates, vk.three_stage_block_derivatives, x, u_half, dt, p_s, p_t, vp, out)
         return t, out, out[:, vk.X_M].copy()
-    _rk4_second_order(x, u_half, dt, vp, out)
+    _integrate(_rates, vk.second_order_block_derivatives, x, u_half, dt, p_s, p_t, vp, out)
     return t, out, out[:, 0].copy()
 
 
@@ -304,3 +272,5 @@ def bandwidth(valve_name: str, params, p_s: float, p_t: float = DEFAULT_RETURN_P
     gain = np.abs(h)
     return {"phase90_hz": _crossing(freqs, phase, -90.0),
             "minus3db_hz": _crossing(freqs, gain, 1.0 / math.sqrt(2.0))}
+
+stable_identity(_rates)  # passed to _integrate as an argument: cached across processes

@@ -159,7 +159,7 @@ N_SECOND_ORDER = 2
 _NEWTON_ITERATIONS = 40
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _clip_unit(u):
     return min(1.0, max(-1.0, u))
 
@@ -170,10 +170,27 @@ def ideal_spool_position(u_r, vp):
     return _clip_unit(u_r) * vp.x_max
 
 
+class IdealParams(NamedTuple):
+    """The ideal valve: only the main-spool stroke x_max (m)."""
+
+    x_max: float
+
+
+@njit(cache=True, error_model="numpy")
+def ideal_block_derivatives(x, o, u_r, p_s, p_t, vp, dx):
+    """The ideal valve has no states."""
+
+
+@njit(cache=True, error_model="numpy")
+def ideal_block_spool_position(x, o, u_r, vp):
+    """Output of the ideal valve block: x_m = clip(u_r) x_max (m)."""
+    return _clip_unit(u_r) * vp.x_max
+
+
 # --------------------------------------------------------------------------- second order
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def second_order_rates(xm, v, u_r, vp):
     """(ẋ_m, v̇_m) of :func:`second_order_derivatives` from scalars: the engine's valve
     loop integrates the second-order valve on locals, with no arrays to bind."""
@@ -225,6 +242,18 @@ def second_order_derivatives(x, u_r, vp, dx):
 
 
 @njit(cache=True, error_model="numpy")
+def second_order_block_derivatives(x, o, u_r, p_s, p_t, vp, dx):
+    """The valve block form of :func:`second_order_derivatives` (states from ``o``)."""
+    dx[o], dx[o + 1] = second_order_rates(x[o], x[o + 1], u_r, vp)
+
+
+@njit(cache=True, error_model="numpy")
+def second_order_spool_position(x, o, u_r, vp):
+    """Output of the second-order valve block: x_m (m)."""
+    return x[o]
+
+
+@njit(cache=True, error_model="numpy")
 def second_order_null_state(vp, x_out):
     """Equilibrium of the second-order valve at u_r = 0 (zeros) into ``x_out`` (2,)."""
     x_out[0] = 0.0
@@ -234,7 +263,7 @@ def second_order_null_state(vp, x_out):
 # --------------------------------------------------------------------------- orifices
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _soft_sqrt(z, p_tr):
     """(R, dR/dz): √z for z ≥ p_tr, else the C1 continuation 4√p_tr / (5 - (z/p_tr)²)."""
     if z >= p_tr:
@@ -246,7 +275,7 @@ def _soft_sqrt(z, p_tr):
     return 4.0 * rs / den, 8.0 * rs * y / (p_tr * den * den)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _orifice_flow(g, dp, p_tr):
     """Fixed turbulent orifice: (Φ, dΦ/dΔp) with g = C_d A √(2/ρ), regularised below p_tr."""
     a = abs(dp)
@@ -328,7 +357,7 @@ def main_spool_pressure(x_s, p_s, p_t, vp):
     return p, phi_m, pilot_flow_force(e1, e2, e3, e4, p, p_s, p_t, vp)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def pilot_flow_force(e1, e2, e3, e4, p_m, p_s, p_t, vp):
     """Steady axial flow force on the pilot spool F_ax (N), positive towards -x_s (eq. 3.14).
 
@@ -343,7 +372,7 @@ def pilot_flow_force(e1, e2, e3, e4, p_m, p_s, p_t, vp):
     return vp.k_ff * ((abs(e1) - abs(e2)) * r_s + (abs(e3) - abs(e4)) * r_t)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def coil_current(u_r, x_m, vp):
     """Torque-motor current i (A) of the P loop u = K_pm (u_r - K_ms x_m) (eq. 3.22), clipped."""
     u = vp.K_pm * (_clip_unit(u_r) - vp.K_ms * x_m)
@@ -354,12 +383,12 @@ def coil_current(u_r, x_m, vp):
 
 
 @njit(cache=True, error_model="numpy")
-def three_stage_derivatives(x, u_r, p_s, p_t, vp, dx):
+def three_stage_block_derivatives(x, o, u_r, p_s, p_t, vp, dx):
     """Three-stage servo-valve with main-spool position loop (thesis eq. 3.11-3.22).
 
     Parameters
     ----------
-    x : (8,) float64
+    x : float64 array, the valve's 8 states from offset ``o``
         [x_f (m), ẋ_f (m/s), x_s (m), ẋ_s (m/s), P_n1, P_n2, P_n3 (Pa, absolute), x_m (m)]:
         flapper displacement at the nozzles, pilot spool, the two nozzle (pilot end)
         chambers and the flapper (drain) chamber, main spool.
@@ -368,17 +397,17 @@ def three_stage_derivatives(x, u_r, p_s, p_t, vp, dx):
     p_s, p_t : float
         Supply (also the pilot supply) and return pressure (Pa, absolute).
     vp : ThreeStageParams
-    dx : (8,) float64
+    dx : float64 array, the valve's 8 derivatives from offset ``o``
         Output, the time derivatives; dx[7] is the main spool velocity ẋ_m (m/s).
     """
-    x_f = x[X_F]
-    v_f = x[V_F]
-    x_s = x[X_S]
-    v_s = x[V_S]
-    p_1 = x[P_N1]
-    p_2 = x[P_N2]
-    p_3 = x[P_N3]
-    x_m = x[X_M]
+    x_f = x[o + X_F]
+    v_f = x[o + V_F]
+    x_s = x[o + X_S]
+    v_s = x[o + V_S]
+    p_1 = x[o + P_N1]
+    p_2 = x[o + P_N2]
+    p_3 = x[o + P_N3]
+    x_m = x[o + X_M]
     l_f = vp.l_f
     l_w = vp.l_f + vp.l_fbs
     # torque motor (eq. 3.12, 3.22) and feedback spring
@@ -398,21 +427,33 @@ def three_stage_derivatives(x, u_r, p_s, p_t, vp, dx):
     f_1 = vp.A_n * (p_1 + vp.k_nf * gap_1 * gap_1 * (p_1 - p_3))
     f_2 = vp.A_n * (p_2 + vp.k_nf * gap_2 * gap_2 * (p_2 - p_3))
     torque = t_t - vp.B_a * v_f / l_f - vp.K_a * theta - t_fbs + l_f * (f_1 - f_2)
-    dx[X_F] = v_f
-    dx[V_F] = l_f * torque / vp.J_a
+    dx[o + X_F] = v_f
+    dx[o + V_F] = l_f * torque / vp.J_a
     # main spool end-chamber pressure and pilot flow (eq. 3.19-3.21), pilot spool (eq. 3.14)
     _, phi_m, f_ax = main_spool_pressure(x_s, p_s, p_t, vp)
-    dx[X_S] = v_s
-    dx[V_S] = (vp.A_s * (p_2 - p_1) - vp.B_s * v_s - t_fbs / l_w - f_ax) / vp.M_s
+    dx[o + X_S] = v_s
+    dx[o + V_S] = (vp.A_s * (p_2 - p_1) - vp.B_s * v_s - t_fbs / l_w - f_ax) / vp.M_s
     # nozzle chamber pressures (eq. 3.15, 3.18)
-    dx[P_N1] = vp.E_V_n * (phi_01 - phi_n1 + vp.A_s * v_s)
-    dx[P_N2] = vp.E_V_n * (phi_02 - phi_n2 - vp.A_s * v_s)
-    dx[P_N3] = vp.E_V_n3 * (phi_n1 + phi_n2 - phi_d)
+    dx[o + P_N1] = vp.E_V_n * (phi_01 - phi_n1 + vp.A_s * v_s)
+    dx[o + P_N2] = vp.E_V_n * (phi_02 - phi_n2 - vp.A_s * v_s)
+    dx[o + P_N3] = vp.E_V_n3 * (phi_n1 + phi_n2 - phi_d)
     # main spool (eq. 3.20) with its mechanical stops
     v_m = phi_m / vp.A_m
     if (x_m >= vp.x_stop and v_m > 0.0) or (x_m <= -vp.x_stop and v_m < 0.0):
         v_m = 0.0
-    dx[X_M] = v_m
+    dx[o + X_M] = v_m
+
+
+@njit(cache=True, error_model="numpy")
+def three_stage_derivatives(x, u_r, p_s, p_t, vp, dx):
+    """:func:`three_stage_block_derivatives` of a valve whose states are all of ``x``."""
+    three_stage_block_derivatives(x, 0, u_r, p_s, p_t, vp, dx)
+
+
+@njit(cache=True, error_model="numpy")
+def three_stage_spool_position(x, o, u_r, vp):
+    """Output of the three-stage valve block: its main-spool position x_m (m)."""
+    return x[o + X_M]
 
 
 @njit(cache=True, error_model="numpy")

@@ -4,7 +4,7 @@
 simulating without waiting for them.
 """
 
-from hydrohex.simulation.blocks import BlockError
+from hydrohex.blocks import BlockError
 from hydrohex.simulation.calibration import Calibration, calibrate_valve_offsets
 from hydrohex.simulation.run import Scenario, SimulationError, simulate
 

@@ -5,8 +5,8 @@ Per leg, the plant state holds (leg-major, after the rigid body's 12 states)::
     [line 1 (2 n_modes) | line 2 (2 n_modes) | P_1 | P_2]      (Pa, m³/s, Pa abs)
 
 Line 1 joins valve port 1 to chamber 1, line 2 valve port 2 to chamber 2 (eq. 3.7–3.10);
-with ``line = none`` the valve ports are the chambers. The servo-valves are a separate
-block with their own state array (``valve_x``, 6 × n_valve): their output, the main-spool
+with the line block ``none`` the valve ports are the chambers. The servo-valves are a
+separate block with their own state vector (``valve_x``, 6 n_valve): their output, the main-spool
 position x_m, depends only on the command and the supply pressure (the main spool is
 quasi-static in the pilot flows, eq. 3.20–3.21, and the load acts on it only through the
 neglected flow forces), so the engine integrates them first over each plant step, with
@@ -16,6 +16,11 @@ small steps without making the whole plant take them.
 
 Sign conventions: jack displacement q from mid-stroke (+ extends); chamber 1 grows with q;
 the leg force on the mechanics is A_p (P_1 − P_2) plus the end-stop force (+ extends).
+
+The valve and the line are blocks (:mod:`hydrohex.blocks`): their compiled functions
+travel in :class:`HydraulicParams` (``valve``, ``line``), so this module never asks which
+one it has. The functions ``legs_*`` at the end are the hydraulic leg set of the engine
+(:class:`hydrohex.simulation.kernels.LegSet`).
 """
 
 from __future__ import annotations
@@ -25,30 +30,46 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from hydrohex.core.integrate import SIXTHS, rk4
+from hydrohex.core.layout import chamber_offset, leg_offset
 from hydrohex.hydraulics import actuator as ha
-from hydrohex.hydraulics import lines as hl
 from hydrohex.hydraulics import orifices as ho
-from hydrohex.hydraulics import valves as hv
-
-VALVE_IDEAL = 0
-VALVE_SECOND_ORDER = 1
-VALVE_THREE_STAGE = 2
-
-LINE_NONE = 0
-LINE_MODAL = 1
+from hydrohex.simulation import body
 
 #: Points of the supply-pressure table (a profile with fewer is padded with its last point).
 SUPPLY_POINTS = 16
 
-SENSOR_AT_VALVE = 0
-SENSOR_AT_CHAMBER = 1
+
+class ValveFunctions(NamedTuple):
+    """Compiled functions of a servo-valve block (one leg's valve, states from ``o``).
+
+    derivatives(x, o, u, p_s, p_t, p, dx) : the valve's state derivatives (u normalised).
+    spool_position(x, o, u, p) -> x_m (m) : its output.
+    """
+
+    derivatives: object
+    spool_position: object
+
+
+class LineFunctions(NamedTuple):
+    """Compiled functions of a transmission-line block (one line, states from ``o``).
+
+    inlet_pressure(x, o, p_out, p) -> pressure at the valve end (Pa), given the chamber's.
+    derivatives(x, o, p_out, phi_in, p, dx) : its state derivatives, given the inflow.
+    outlet_flow(x, o, phi_in, p) -> flow into the chamber (m³/s).
+    """
+
+    inlet_pressure: object
+    derivatives: object
+    outlet_flow: object
 
 
 class HydraulicParams(NamedTuple):
     """Packed hydraulic legs (all six identical).
 
-    valve, line : block codes.  n_valve : valve states.  xm_index : x_m in the valve state.
-    n_line : states per line (2 n_modes; 0 without lines).  n_leg : plant states per leg.
+    valve, valve_params, n_valve : the servo-valve block, its parameters, its states per
+        leg.  line, lp, n_line : the line block, its parameters, its states per line.
+    n_leg : plant states per leg (2 n_line + 2).  x_max : main-spool stroke (m).
     neutral_length : jack length at mid-stroke (m).  p_t : return pressure (Pa abs).
     supply_times, supply_values : the supply pressure P_s(t) (s, Pa abs), piecewise linear,
         as tuples of :data:`SUPPLY_POINTS` floats (padded with the last point; tuples rather
@@ -56,26 +77,25 @@ class HydraulicParams(NamedTuple):
         constant outside; a repeated time is a step.
     """
 
-    valve: int
+    valve: ValveFunctions
+    valve_rates: object  # valve_rates: the six valves as one block for rk4
+    valve_params: object
     n_valve: int
-    xm_index: int
-    line: int
+    line: LineFunctions
+    lp: object
     n_line: int
     n_leg: int
-    second_order: hv.SecondOrderParams
-    three_stage: hv.ThreeStageParams
     x_max: float
     spool: ho.SpoolParams
     act: ha.ActuatorParams
     oil: ha.OilParams
-    lp: hl.LineParams
     neutral_length: float
     p_t: float
     supply_times: tuple
     supply_values: tuple
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def supply_pressure(t, times, values):
     """P_s(t) (Pa) from the piecewise-linear table; at a repeated time the later value holds."""
     n = len(times)
@@ -90,44 +110,18 @@ def supply_pressure(t, times, values):
     return values[k] + (values[k + 1] - values[k]) * (t - times[k]) / span
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def valve_derivatives(xv, u, p_s, p_t, code, second_order, three_stage, dxv):
-    """Continuous valve block of one leg: ``derivatives(x, u, p, dx)`` (u normalised).
-
-    Takes the valves' own (array-free) parameter tuples rather than the whole
-    :class:`HydraulicParams`.
-    """
-    if code == VALVE_SECOND_ORDER:
-        hv.second_order_derivatives(xv, u, second_order, dxv)
-    elif code == VALVE_THREE_STAGE:
-        hv.three_stage_derivatives(xv, u, p_s, p_t, three_stage, dxv)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _advance_second_order(valve_x, command, n_nodes, per_node, h, so, xm_nodes):
-    """The RK4 of :func:`advance_valves` for the second-order valve, on scalars (the same
-    arithmetic, without binding a stage row per evaluation)."""
+@njit(cache=True, error_model="numpy")
+def valve_rates(x, t, node, ctx, dx):
+    """The six valves as one continuous block for :func:`~hydrohex.core.integrate.rk4`."""
+    h, command = ctx
+    p_s = supply_pressure(t, h.supply_times, h.supply_values)
     for i in range(6):
-        xm, v, u = valve_x[i, 0], valve_x[i, 1], command[i]
-        xm_nodes[0, i] = xm
-        for k in range(n_nodes):
-            for _ in range(per_node):
-                k1x, k1v = hv.second_order_rates(xm, v, u, so)
-                k2x, k2v = hv.second_order_rates(xm + 0.5 * h * k1x, v + 0.5 * h * k1v, u, so)
-                k3x, k3v = hv.second_order_rates(xm + 0.5 * h * k2x, v + 0.5 * h * k2v, u, so)
-                k4x, k4v = hv.second_order_rates(xm + 1.0 * h * k3x, v + 1.0 * h * k3v, u, so)
-                xm += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
-                v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
-            xm_nodes[k + 1, i] = xm
-        valve_x[i, 0], valve_x[i, 1] = xm, v
-        if not (np.isfinite(xm) and np.isfinite(v)):
-            return False
-    return True
+        h.valve.derivatives(x, i * h.n_valve, command[i], p_s, h.p_t, h.valve_params, dx)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def advance_valves(valve_x, command, t0, dt, n_nodes, per_node, hp, stages, xs, xm_nodes,
-                   ps_nodes):
+@njit(cache=True, error_model="numpy")
+def advance_valves(valve_x, command, t0, dt, n_nodes, per_node, h, k1, k2, k3, k4, xs,
+                   xm_nodes, ps_nodes):
     """Integrate the six valves over one plant step ``[t0, t0 + dt]`` in place.
 
     The step is cut into ``n_nodes`` equal intervals (twice the plant's sub-steps, so that
@@ -138,75 +132,42 @@ def advance_valves(valve_x, command, t0, dt, n_nodes, per_node, hp, stages, xs, 
     """
     h_node = dt / n_nodes
     for k in range(n_nodes + 1):
-        ps_nodes[k] = supply_pressure(t0 + k * h_node, hp.supply_times, hp.supply_values)
-    if hp.valve == VALVE_IDEAL:
-        for i in range(6):
-            x_m = min(1.0, max(-1.0, command[i])) * hp.x_max
-            for k in range(n_nodes + 1):
-                xm_nodes[k, i] = x_m
-        return True
-    h = h_node / per_node
-    if hp.valve == VALVE_SECOND_ORDER:
-        return _advance_second_order(valve_x, command, n_nodes, per_node, h, hp.second_order,
-                                     xm_nodes)
-    n = hp.n_valve
-    code, so, ts, p_t = hp.valve, hp.second_order, hp.three_stage, hp.p_t
-    times, values = hp.supply_times, hp.supply_values
-    p_s = values[0]
-    constant_supply = True
-    for k in range(len(values)):
-        if values[k] != p_s:
-            constant_supply = False
+        ps_nodes[k] = supply_pressure(t0 + k * h_node, h.supply_times, h.supply_values)
+    nv = h.n_valve
+    vp = h.valve_params
     for i in range(6):
-        xv = valve_x[i]
-        u = command[i]
-        xm_nodes[0, i] = xv[hp.xm_index]
-        for k in range(n_nodes):
-            for j in range(per_node):
-                t = t0 + k * h_node + j * h
-                for st in range(4):
-                    c = 0.0 if st == 0 else (0.5 if st < 3 else 1.0)
-                    if st == 0:
-                        for m in range(n):
-                            xs[m] = xv[m]
-                    else:
-                        for m in range(n):
-                            xs[m] = xv[m] + c * h * stages[st - 1, m]
-                    if not constant_supply:
-                        p_s = supply_pressure(t + c * h, times, values)
-                    valve_derivatives(xs, u, p_s, p_t, code, so, ts, stages[st])
-                for m in range(n):
-                    xv[m] += h / 6.0 * (stages[0, m] + 2.0 * stages[1, m]
-                                        + 2.0 * stages[2, m] + stages[3, m])
-            xm_nodes[k + 1, i] = xv[hp.xm_index]
-        for m in range(n):
-            if not np.isfinite(xv[m]):
-                return False
+        xm_nodes[0, i] = h.valve.spool_position(valve_x, i * nv, command[i], vp)
+    ctx = (h, command)
+    for k in range(n_nodes):
+        if nv > 0:
+            rk4(h.valve_rates, valve_x, t0 + k * h_node, h_node / per_node, per_node, 0, ctx,
+                k1, k2, k3, k4, xs, SIXTHS)
+        for i in range(6):
+            xm_nodes[k + 1, i] = h.valve.spool_position(valve_x, i * nv, command[i], vp)
+    for m in range(valve_x.shape[0]):
+        if not np.isfinite(valve_x[m]):
+            return False
     return True
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def port_pressures(x, o, hp):
+@njit(cache=True, error_model="numpy")
+def port_pressures(x, o, h):
     """Pressures at the two valve ports (Pa abs) of the leg whose states start at ``x[o]``:
-    the lines' valve ends, or the chambers."""
-    n = hp.n_line
-    p1 = x[o + 2 * n]
-    p2 = x[o + 2 * n + 1]
-    if hp.line == LINE_MODAL:
-        return (hl.modal_line_inlet_pressure(x, o, p1, hp.lp),
-                hl.modal_line_inlet_pressure(x, o + n, p2, hp.lp))
-    return p1, p2
+    the lines' valve ends (the chambers without lines)."""
+    c = chamber_offset(o, h.n_line)
+    return (h.line.inlet_pressure(x, o, x[c], h.lp),
+            h.line.inlet_pressure(x, o + h.n_line, x[c + 1], h.lp))
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def leg_force(x, o, q, qd, hp):
+@njit(cache=True, error_model="numpy")
+def leg_force(x, o, q, qd, h):
     """Force of the hydraulic jack on the mechanics (N, + extends): A_p (P_1 − P_2) + stops."""
-    n = hp.n_line
-    return hp.act.area * (x[o + 2 * n] - x[o + 2 * n + 1]) + ha.end_stop_force(q, qd, hp.act)
+    c = chamber_offset(o, h.n_line)
+    return h.act.area * (x[c] - x[c + 1]) + ha.end_stop_force(q, qd, h.act)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def leg_derivatives(x, o, q, qd, x_m, p_s, hp, dx):
+@njit(cache=True, error_model="numpy")
+def leg_derivatives(x, o, q, qd, x_m, p_s, h, dx):
     """Continuous block of one hydraulic leg; returns its force on the mechanics (N).
 
     Parameters
@@ -218,34 +179,129 @@ def leg_derivatives(x, o, q, qd, x_m, p_s, hp, dx):
 
     Implements eq. 3.3–3.6 (valve flows), 3.8 (lines), 3.1–3.2 (chambers).
     """
-    n = hp.n_line
-    p1 = x[o + 2 * n]
-    p2 = x[o + 2 * n + 1]
-    pv1, pv2 = port_pressures(x, o, hp)
-    phi1, phi2 = ho.spool_flows(x_m, p_s, hp.p_t, pv1, pv2, hp.spool)
-    if hp.line == LINE_MODAL:
-        # line 2 carries the flow from the valve towards chamber 2: -Φ_p2
-        hl.modal_line_derivatives(x, o, p1, phi1, hp.lp, dx)
-        hl.modal_line_derivatives(x, o + n, p2, -phi2, hp.lp, dx)
-        into_1 = hl.modal_line_outlet_flow(x, o, phi1, hp.lp)
-        out_of_2 = -hl.modal_line_outlet_flow(x, o + n, -phi2, hp.lp)
-    else:
-        into_1 = phi1
-        out_of_2 = phi2
-    dp1, dp2 = ha.chamber_derivatives(q, qd, p1, p2, into_1, out_of_2, p_s, hp.p_t, hp.act,
-                                      hp.oil)
-    dx[o + 2 * n] = dp1
-    dx[o + 2 * n + 1] = dp2
-    return leg_force(x, o, q, qd, hp)
+    n = h.n_line
+    c = chamber_offset(o, n)
+    p1 = x[c]
+    p2 = x[c + 1]
+    pv1, pv2 = port_pressures(x, o, h)
+    phi1, phi2 = ho.spool_flows(x_m, p_s, h.p_t, pv1, pv2, h.spool)
+    # line 2 carries the flow from the valve towards chamber 2: -Φ_p2
+    h.line.derivatives(x, o, p1, phi1, h.lp, dx)
+    h.line.derivatives(x, o + n, p2, -phi2, h.lp, dx)
+    into_1 = h.line.outlet_flow(x, o, phi1, h.lp)
+    out_of_2 = -h.line.outlet_flow(x, o + n, -phi2, h.lp)
+    dp1, dp2 = ha.chamber_derivatives(q, qd, p1, p2, into_1, out_of_2, p_s, h.p_t, h.act,
+                                      h.oil)
+    dx[c] = dp1
+    dx[c + 1] = dp2
+    return leg_force(x, o, q, qd, h)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def floor_leg_pressures(x, o, hp):
+@njit(cache=True, error_model="numpy")
+def floor_leg_pressures(x, o, h):
     """Project the chamber pressures onto p ≥ p_v after a step; returns the number floored."""
-    k = o + 2 * hp.n_line
+    k = chamber_offset(o, h.n_line)
     hits = 0
     for j in (k, k + 1):
-        p, hit = ha.floor_pressure(x[j], hp.oil.vapour_pressure)
+        p, hit = ha.floor_pressure(x[j], h.oil.vapour_pressure)
         x[j] = p
         hits += hit
     return hits
+
+
+# ------------------------------------------------------------- the hydraulic leg set
+
+
+@njit(cache=True, error_model="numpy")
+def legs_derivatives(x, node, plant, mw, qd, force, xm_nodes, ps_nodes, command, dx):
+    """Leg states' derivatives and leg forces (into ``force``); the spool positions of
+    this stage are ``xm_nodes[node]`` (``command`` is not used: the valves took it)."""
+    h = plant.hyd
+    body.jack_motion(x, plant.mech, mw, qd)
+    for i in range(6):
+        force[i] = leg_derivatives(x, leg_offset(i, h.n_leg), mw.length[i] - h.neutral_length,
+                                   qd[i], xm_nodes[node, i], ps_nodes[node], h, dx)
+
+
+@njit(cache=True, error_model="numpy")
+def legs_advance(w, t, dt, plant):
+    """Integrate the valves over the plant step (they run ahead of the plant's stages)."""
+    return advance_valves(w.valve_x, w.command, t, dt, 2 * plant.n_sub, plant.valve_per_node,
+                          plant.hyd, w.vk1, w.vk2, w.vk3, w.vk4, w.vxs, w.xm_nodes, w.ps_nodes)
+
+
+@njit(cache=True, error_model="numpy")
+def legs_after_substep(x, plant, counters):
+    """Cavitation floor of every chamber after a plant sub-step (counted per leg)."""
+    h = plant.hyd
+    for i in range(6):
+        counters[i, 0] += floor_leg_pressures(x, leg_offset(i, h.n_leg), h)
+
+
+@njit(cache=True, error_model="numpy")
+def legs_measure_inner(x, plant, w):
+    """Inner-loop sensors: jack velocity and displacement, load pressure, spool position."""
+    sp = plant.sensors
+    body.jack_motion(x, plant.mech, w.mech, w.qd)
+    h = plant.hyd
+    for i in range(6):
+        w.inner_measurement[12 + i] = w.qd[i]
+        w.inner_measurement[18 + i] = body.sense(w.mech.length[i], sp.q_std, sp.q_bias,
+                                                 sp.q_step) - h.neutral_length
+        o = leg_offset(i, h.n_leg)
+        if sp.p_at_chamber:
+            c = chamber_offset(o, h.n_line)
+            p_l = x[c] - x[c + 1]
+        else:
+            pv1, pv2 = port_pressures(x, o, h)
+            p_l = pv1 - pv2
+        w.inner_measurement[i] = body.sense(p_l, sp.p_std, sp.p_bias[i], sp.p_step)
+        w.inner_measurement[6 + i] = body.sense(w.xm_nodes[0, i], sp.xm_std, sp.xm_bias[i],
+                                                sp.xm_step)
+
+
+@njit(cache=True, error_model="numpy")
+def legs_measured_force(i, plant, w):
+    """The outer loop's force reading of leg ``i``: A_p times the last sampled P_L (one
+    transducer, two consumers)."""
+    return plant.hyd.act.area * w.inner_measurement[i]
+
+
+@njit(cache=True, error_model="numpy")
+def legs_true_forces(x, plant, w):
+    """Leg forces on the mechanics at state ``x`` into ``w.force`` (jack motion known)."""
+    h = plant.hyd
+    for i in range(6):
+        w.force[i] = leg_force(x, leg_offset(i, h.n_leg), w.mech.length[i] - h.neutral_length,
+                               w.qd[i], h)
+
+
+@njit(cache=True, error_model="numpy")
+def legs_record(x, plant, w, row, t, rec_p1, rec_p2, rec_xm, rec_supply):
+    h = plant.hyd
+    for i in range(6):
+        c = chamber_offset(leg_offset(i, h.n_leg), h.n_line)
+        row[rec_p1 + i] = x[c]
+        row[rec_p2 + i] = x[c + 1]
+        row[rec_xm + i] = w.xm_nodes[0, i]
+    row[rec_supply] = supply_pressure(t, h.supply_times, h.supply_values)
+
+
+@njit(cache=True, error_model="numpy")
+def legs_pressure_fault(x, plant):
+    """The first leg whose pressures left the physical range, or -1."""
+    h = plant.hyd
+    limit = plant.pressure_limit
+    for i in range(6):
+        o = leg_offset(i, h.n_leg)
+        pv1, pv2 = port_pressures(x, o, h)
+        c = chamber_offset(o, h.n_line)
+        if max(abs(pv1), abs(pv2), x[c], x[c + 1]) > limit:
+            return i
+    return -1
+
+
+@njit(cache=True, error_model="numpy")
+def legs_end_stop_depth(i, length, plant):
+    """How deep jack ``i`` of length ``length`` is in an end-stop buffer (m; ≤ 0: not)."""
+    return abs(length - plant.hyd.neutral_length) - plant.hyd.act.half_stroke

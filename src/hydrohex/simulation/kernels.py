@@ -1,16 +1,15 @@
 """The compiled multirate engine: fixed-step RK4 plant, sampled controllers, zero-order hold.
 
-State layout of the plant (float64 vector ``x``):
+State layout: :mod:`hydrohex.core.layout` (``x`` the plant, ``w.valve_x`` the valves).
 
-``x[0:12]``            rigid body ``[c, Φ, ċ, ω]`` (m, rad, m/s, rad/s)
-``x[12:12 + 6 n_a]``   actuator states, ``n_a`` per leg, leg-major (none for force sources;
-                       :mod:`hydrohex.simulation.hydraulic_plant` for hydraulic legs)
+The engine never asks which blocks it runs: the chosen leg set (force sources or hydraulic
+legs, :class:`LegSet`), the inner controller and the outer controller (each a
+:class:`ControllerFunctions`) arrive as compiled functions, resolved from their names once
+by :mod:`hydrohex.blocks`; numba compiles the engine for exactly those. The plant takes
+``n_sub`` RK4 sub-steps per plant step (:func:`hydrohex.core.integrate.rk4`; 1 unless a
+block is stiffer than the plant step; chosen by :mod:`hydrohex.simulation.run`); the leg
+set advances its own inputs (the servo-valves) over the step first.
 
-The servo-valves have their own state array ``w.valve_x`` (6 × n_valve) and sub-steps; the
-plant itself takes ``n_sub`` RK4 sub-steps per plant step (1 unless a block is stiffer than
-the plant step; chosen by :mod:`hydrohex.simulation.run`).
-
-Blocks are chosen by integer codes that :mod:`hydrohex.simulation.blocks` maps from names.
 Every period is an integer multiple of the plant step: the outer (motion) controller runs
 every ``outer_every`` plant steps and the inner (force) controller every ``inner_every``
 steps; each holds its output until its next tick (zero-order hold). Sensors are sampled at
@@ -28,28 +27,20 @@ import numpy as np
 from numba import njit
 
 from hydrohex.control import force, motion
+from hydrohex.core.integrate import rk4
 from hydrohex.mechanics import kernels as mk
-from hydrohex.simulation import hydraulic_plant as hp
-
-ACTUATOR_FORCE_SOURCE = 0
-ACTUATOR_HYDRAULIC = 1
-
-OUTER_FEEDFORWARD_PD = 0
-OUTER_INDI = 1
-OUTER_COMPUTED_TORQUE = 2
-
-INNER_PASSTHROUGH = 0
-INNER_PRESSURE_P = 1
-INNER_INDI = 2
-INNER_CDP = 3
-INNER_PID = 4
+from hydrohex.simulation import body
 
 STATUS_OK = 0
 STATUS_NONFINITE = 1
 STATUS_STROKE = 2
 STATUS_VALVE = 3
 STATUS_PRESSURE = 4
+STATUS_COMMAND = 5
+STATUS_FORCE_REF = 6
 STATUS_MESSAGES = {
+    STATUS_COMMAND: "{block} gave a non-finite valve command",
+    STATUS_FORCE_REF: "{block} gave a non-finite force reference",
     STATUS_PRESSURE: "the pressures of {block} left the physical range (above ten times the "
                      "highest supply pressure)",
     STATUS_NONFINITE: "the state of {block} became non-finite",
@@ -83,6 +74,36 @@ CNT_SIZE = 3
 INNER_MEASUREMENT_SIZE = force.MEASUREMENT_SIZE  # P_L (6, Pa), x_m (6, m), q̇ (6, m/s), q (6, m)
 
 
+
+class LegSet(NamedTuple):
+    """Compiled functions of an actuator block (all six legs); see
+    :mod:`hydrohex.simulation.hydraulic_plant` and :mod:`hydrohex.simulation.force_source`.
+    """
+
+    derivatives: object  # (x, node, plant, mw, qd, force, xm_nodes, ps_nodes, command, dx)
+    advance: object  # (w, t, dt, plant) -> ok: the legs' own inputs over a plant step
+    after_substep: object  # (x, plant, counters): projections after each sub-step
+    measure_inner: object  # (x, plant, w): the inner loop's sensors
+    measured_force: object  # (i, plant, w) -> N: the outer loop's force reading of leg i
+    true_forces: object  # (x, plant, w): the forces on the mechanics into w.force
+    record: object  # (x, plant, w, row, t, rec_p1, rec_p2, rec_xm, rec_supply)
+    pressure_fault: object  # (x, plant) -> leg whose pressures left the range, or -1
+    end_stop_depth: object  # (i, length, plant) -> m in an end-stop buffer (≤ 0: not)
+
+
+class ControllerFunctions(NamedTuple):
+    """Compiled functions of a controller block.
+
+    Inner (force) controllers: ``init(state, measurement, force_ref, p)``,
+    ``step(state, measurement, force_ref, qd_ref, p, out, diag)``.
+    Outer (motion) controllers: ``init(state, measurement, reference, p)``,
+    ``step(state, measurement, reference, p, work, out)``.
+    """
+
+    init: object
+    step: object
+
+
 class SensorParams(NamedTuple):
     """Packed sensors: noise std, bias and quantisation step (0: none) of each signal."""
 
@@ -99,15 +120,16 @@ class SensorParams(NamedTuple):
 
 
 class PlantParams(NamedTuple):
-    """Packed plant: mechanics truth, its variant, the actuator block and its sub-steps."""
+    """Packed plant: mechanics truth, its variant, the leg set and its sub-steps."""
 
     mech: mk.MechParams
     with_legs: bool
-    actuator: int
+    legs: LegSet
+    rates: object  # plant_rates: the plant as one block for rk4 (a compiled function)
     n_actuator_states: int
     jack_length_min_m: float  # physical stroke, buffers included
     jack_length_max_m: float
-    hyd: hp.HydraulicParams
+    hyd: object  # the leg set's parameters (HydraulicParams; () for force sources)
     n_sub: int  # plant RK4 sub-steps per plant step
     valve_per_node: int  # valve RK4 steps per half plant sub-step
     pressure_limit: float  # a pressure above this means the run diverged (Pa)
@@ -119,134 +141,74 @@ class EngineWork(NamedTuple):
 
     mech: np.record  # mk.MECH_WORK scratch of the plant's mechanics
     ctrl: np.record  # and of the outer controller's model
-    stages: np.ndarray  # (4, n) Runge-Kutta stages
+    k1: np.ndarray  # Runge-Kutta stages of the plant
+    k2: np.ndarray
+    k3: np.ndarray
+    k4: np.ndarray
     xs: np.ndarray
     measurement: np.ndarray  # outer loop: q, q̇, measured forces (18)
     inner_measurement: np.ndarray  # inner loop (INNER_MEASUREMENT_SIZE)
     force_ref: np.ndarray
     command: np.ndarray
     force: np.ndarray
-    valve_x: np.ndarray  # (6, n_valve) servo-valve states
-    vstages: np.ndarray  # (4, n_valve)
+    valve_x: np.ndarray  # (6 n_valve,) servo-valve states
+    vk1: np.ndarray  # Runge-Kutta stages of the valves
+    vk2: np.ndarray
+    vk3: np.ndarray
+    vk4: np.ndarray
     vxs: np.ndarray
     xm_nodes: np.ndarray  # (2 n_sub + 1, 6) main-spool positions at the stage times
     ps_nodes: np.ndarray  # (2 n_sub + 1,) supply pressure at the stage times
     qd: np.ndarray  # (6,) jack velocities
     counters: np.ndarray  # (6, CNT_SIZE)
     qd_ref: np.ndarray  # (6,) reference jack velocities at the last outer tick
+    diag: np.ndarray  # (6,) the inner controller's diagnostic (INDI/NDI: pseudo-control v)
+    command_offset: np.ndarray  # (6,) valve-input offsets Δ_v added to the inner command
 
 
 def make_engine_work(n_state: int, n_valve: int = 0, n_sub: int = 1) -> EngineWork:
     """Allocate the engine's scratch for a plant of ``n_state`` states."""
+    z = np.zeros
+    nv = 6 * n_valve
     return EngineWork(
-        mk.make_work(), mk.make_work(),
-        np.zeros((4, n_state)), np.zeros(n_state), np.zeros(motion.MEASUREMENT_SIZE),
-        np.zeros(INNER_MEASUREMENT_SIZE), np.zeros(6), np.zeros(6), np.zeros(6),
-        np.zeros((6, n_valve)), np.zeros((4, n_valve)), np.zeros(n_valve),
-        np.zeros((2 * n_sub + 1, 6)), np.zeros(2 * n_sub + 1), np.zeros(6),
-        np.zeros((6, CNT_SIZE)), np.zeros(6),
+        mk.make_work(), mk.make_work(), z(n_state), z(n_state), z(n_state), z(n_state),
+        z(n_state), z(motion.MEASUREMENT_SIZE), z(INNER_MEASUREMENT_SIZE), z(6), z(6), z(6),
+        z(nv), z(nv), z(nv), z(nv), z(nv), z(nv), z((2 * n_sub + 1, 6)), z(2 * n_sub + 1),
+        z(6), z((6, CNT_SIZE)), z(6), z(6), z(6),
     )
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _jack_motion(x, plant, mw, qd):
-    """Jack lengths (into ``mw.length``) and velocities (into ``qd``) of the rigid body."""
-    mk.leg_geometry(x[0:6], plant.mech, mw.rot, mw.q, mw.l, mw.length)
-    mk.jacobian_from_geometry(mw.q, mw.l, mw.lu)
-    for i in range(6):
-        acc = 0.0
-        for j in range(6):
-            acc += mw.lu[i, j] * x[6 + j]
-        qd[i] = acc
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _force_source_derivatives(x, command, plant, mw, dx):
-    mk.rigid_body_derivatives(x[0:12], command, plant.mech, mw, plant.with_legs, dx[0:12])
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _hydraulic_derivatives(x, plant, mw, qd, force, xm_nodes, ps_nodes, node, dx):
-    h = plant.hyd
-    _jack_motion(x, plant, mw, qd)
-    n = h.n_leg
-    for i in range(6):
-        force[i] = hp.leg_derivatives(
-            x, 12 + i * n, mw.length[i] - h.neutral_length, qd[i], xm_nodes[node, i],
-            ps_nodes[node], h, dx)
-    mk.rigid_body_derivatives(x[0:12], force, plant.mech, mw, plant.with_legs, dx[0:12])
+@njit(cache=True, error_model="numpy")
+def plant_rates(x, t, node, ctx, dx):
+    """The plant as one continuous block for :func:`~hydrohex.core.integrate.rk4`: the legs,
+    then the rigid body. ``ctx = (plant, mech work, q̇, forces, xm_nodes, ps_nodes, command)``.
+    """
+    plant, mw, qd, force_, xm_nodes, ps_nodes, command = ctx
+    plant.legs.derivatives(x, node, plant, mw, qd, force_, xm_nodes, ps_nodes, command, dx)
+    mk.rigid_body_derivatives(x[0:12], force_, plant.mech, mw, plant.with_legs, dx[0:12])
 
 
 @njit(cache=True, error_model="numpy")
 def plant_derivatives(x, command, plant, w, node, dx):
-    """Continuous plant ``derivatives(x, u, p, dx)``: actuators, then the rigid body.
-
-    ``command`` are the leg forces of force-source legs; hydraulic legs take the valve
-    outputs at this stage's time, ``w.xm_nodes[node]``. (The engine's RK4 loop calls the two
-    variants directly, so that each loop body is straight-line code.)
+    """Continuous plant ``derivatives(x, u, p, dx)`` at the stage ``node`` of ``w.xm_nodes``
+    (for linearisation and the sub-step choice; the engine integrates :func:`plant_rates`).
     """
-    if plant.actuator == ACTUATOR_FORCE_SOURCE:
-        _force_source_derivatives(x, command, plant, w.mech, dx)
-    else:
-        _hydraulic_derivatives(x, plant, w.mech, w.qd, w.force, w.xm_nodes, w.ps_nodes, node, dx)
+    plant_rates(x, 0.0, node, (plant, w.mech, w.qd, w.force, w.xm_nodes, w.ps_nodes, command),
+                dx)
 
 
-_RK4_NODE = (0.0, 0.5, 0.5, 1.0)
-_RK4_WEIGHT = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
-_RK4_HALF = (0, 1, 1, 2)  # stage time in half sub-steps
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def rk4_step(x, command, plant, w, dt):
+@njit(cache=True, error_model="numpy")
+def rk4_step(x, command, plant, w, t, dt):
     """``plant.n_sub`` classical Runge-Kutta sub-steps of the whole plant over ``dt``.
 
-    The valves must have been advanced over the same step (``w.xm_nodes``). Chamber
-    pressures are floored at the vapour pressure after each sub-step (counted).
-
-    The work arrays are taken out of ``w`` once, at the top, and the derivative blocks get
-    only the ones they use: ``w`` is then dead after the first line, so numba can prune
-    its reference counts, which it cannot do when an inlined kernel last uses a
-    NamedTuple of arrays inside a branch (here: the actuator branches).
+    The leg set must have advanced its inputs over the same step (``w.xm_nodes``). The
+    leg set's projections (the cavitation floor) follow each sub-step.
     """
-    mw, qd, force, xm_nodes, ps_nodes = w.mech, w.qd, w.force, w.xm_nodes, w.ps_nodes
-    stages, xs, counters = w.stages, w.xs, w.counters
-    n = x.shape[0]
+    ctx = (plant, w.mech, w.qd, w.force, w.xm_nodes, w.ps_nodes, command)
     h = dt / plant.n_sub
-    hydraulic = plant.actuator == ACTUATOR_HYDRAULIC
     for sub in range(plant.n_sub):
-        for st in range(4):
-            if st == 0:
-                for j in range(n):
-                    xs[j] = x[j]
-            else:
-                c = h * _RK4_NODE[st]
-                for j in range(n):
-                    xs[j] = x[j] + c * stages[st - 1, j]
-            if hydraulic:
-                _hydraulic_derivatives(xs, plant, mw, qd, force, xm_nodes, ps_nodes,
-                                       2 * sub + _RK4_HALF[st], stages[st])
-            else:
-                _force_source_derivatives(xs, command, plant, mw, stages[st])
-        for j in range(n):
-            acc = 0.0
-            for st in range(4):
-                acc += _RK4_WEIGHT[st] * stages[st, j]
-            x[j] += h * acc
-        if hydraulic:
-            nl = plant.hyd.n_leg
-            for i in range(6):
-                counters[i, CNT_CAVITATION] += hp.floor_leg_pressures(x, 12 + i * nl, plant.hyd)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _sense(value, std, bias, step):
-    """A sampled sensor reading: value + bias + Gaussian noise, then quantised."""
-    v = value + bias
-    if std > 0.0:
-        v += std * np.random.standard_normal()  # noqa: NPY002 (numba: legacy API only)
-    if step > 0.0:
-        v = step * np.floor(v / step + 0.5)
-    return v
+        rk4(plant.rates, x, t + sub * h, h, 1, 2 * sub, ctx, w.k1, w.k2, w.k3, w.k4, w.xs)
+        plant.legs.after_substep(x, plant, w.counters)
 
 
 @njit(cache=True)
@@ -255,109 +217,41 @@ def seed_sensors(seed):
     np.random.seed(seed)  # noqa: NPY002 (numba's generator is seeded this way)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def measure(x, plant, w):
     """Outer-loop sensors into ``w.measurement``: jack lengths (position sensor), jack
-    velocities and leg forces. The force of a hydraulic leg is A_p times the latest sampled
-    load pressure (the inner loop's reading: one transducer, two consumers); a force source
-    reports the force it applies."""
+    velocities and the leg set's force readings."""
     mw = w.mech
-    _jack_motion(x, plant, mw, w.qd)
+    body.jack_motion(x, plant.mech, mw, w.qd)
     sp = plant.sensors
     for i in range(6):
-        w.measurement[i] = _sense(mw.length[i], sp.q_std, sp.q_bias, sp.q_step)
+        w.measurement[i] = body.sense(mw.length[i], sp.q_std, sp.q_bias, sp.q_step)
         w.measurement[6 + i] = w.qd[i]
-        if plant.actuator == ACTUATOR_HYDRAULIC:
-            w.measurement[12 + i] = plant.hyd.act.area * w.inner_measurement[i]
-        else:
-            w.measurement[12 + i] = w.command[i]
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def measure_inner(x, plant, w):
-    """Inner-loop sensors: load pressure, spool position and jack velocity."""
-    sp = plant.sensors
-    _jack_motion(x, plant, w.mech, w.qd)
-    h = plant.hyd
-    for i in range(6):
-        w.inner_measurement[12 + i] = w.qd[i]
-        w.inner_measurement[18 + i] = _sense(w.mech.length[i], sp.q_std, sp.q_bias, sp.q_step) \
-            - h.neutral_length
-        if plant.actuator != ACTUATOR_HYDRAULIC:
-            continue
-        o = 12 + i * h.n_leg
-        if sp.p_at_chamber:
-            p_l = x[o + 2 * h.n_line] - x[o + 2 * h.n_line + 1]
-        else:
-            pv1, pv2 = hp.port_pressures(x, o, h)
-            p_l = pv1 - pv2
-        w.inner_measurement[i] = _sense(p_l, sp.p_std, sp.p_bias[i], sp.p_step)
-        w.inner_measurement[6 + i] = _sense(w.xm_nodes[0, i], sp.xm_std, sp.xm_bias[i],
-                                            sp.xm_step)
+        w.measurement[12 + i] = plant.legs.measured_force(i, plant, w)
 
 
 @njit(cache=True, error_model="numpy")
-def start_inner(x, plant, w, state, p):
-    """Measure the initial plant and start the inner controllers' memory in steady state."""
-    measure_inner(x, plant, w)
+def start_inner(x, plant, w, inner, state, p):
+    """Measure the initial plant and start the inner controller's memory in steady state."""
+    plant.legs.measure_inner(x, plant, w)
     for i in range(6):
-        w.force_ref[i] = p.area * w.inner_measurement[i]
-    force.init_state(state, w.inner_measurement, w.force_ref, p)
+        w.force_ref[i] = plant.legs.measured_force(i, plant, w)
+    inner.init(state, w.inner_measurement, w.force_ref, p)
 
 
 @njit(cache=True, error_model="numpy")
-def start_outer(x, plant, w, state, p, reference):
+def start_outer(x, plant, w, outer, state, p, reference):
     """Measure the initial plant and start the outer controller's filters at rest on it."""
     measure(x, plant, w)
-    motion.init_state(state, w.measurement, reference, p)
+    outer.init(state, w.measurement, reference, p)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def outer_step(code, state, measurement, reference, p, work, out):
-    """Dispatch to the outer (motion) controller ``code``; writes the force references."""
-    if code == OUTER_INDI:
-        motion.indi_step(state, measurement, reference, p, work, out)
-    elif code == OUTER_COMPUTED_TORQUE:
-        motion.computed_torque_step(state, measurement, reference, p, work, out)
-    else:
-        motion.feedforward_pd_step(state, measurement, reference, p, work, out)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def inner_step(code, state, measurement, force_ref, qd_ref, p, out):
-    """Dispatch to the inner (force) controller ``code``; writes the valve commands."""
-    if code == INNER_INDI:
-        force.indi_step(state, measurement, force_ref, qd_ref, p, out)
-    elif code == INNER_CDP:
-        force.cdp_step(state, measurement, force_ref, qd_ref, p, out)
-    elif code == INNER_PID:
-        force.pid_step(state, measurement, force_ref, qd_ref, p, out)
-    else:
-        force.pressure_p_step(state, measurement, force_ref, qd_ref, p, out)
-    for i in range(6):
-        out[i] += p.command_offset[i]
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _true_forces(x, plant, w):
-    """Leg forces on the mechanics at state ``x`` into ``w.force``."""
-    if plant.actuator == ACTUATOR_FORCE_SOURCE:
-        for i in range(6):
-            w.force[i] = w.command[i]
-        return
-    h = plant.hyd
-    for i in range(6):
-        w.force[i] = hp.leg_force(x, 12 + i * h.n_leg, w.mech.length[i] - h.neutral_length,
-                                  w.qd[i], h)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _record(x, plant, w, row, t, inner_state):
-    _jack_motion(x, plant, w.mech, w.qd)
-    _true_forces(x, plant, w)
+@njit(cache=True, error_model="numpy")
+def _record(x, plant, w, row, t):
+    body.jack_motion(x, plant.mech, w.mech, w.qd)
+    plant.legs.true_forces(x, plant, w)
     for j in range(12):
         row[REC_POSE + j] = x[j]
-    h = plant.hyd
     for i in range(6):
         row[REC_Q + i] = w.mech.length[i]
         row[REC_QD + i] = w.qd[i]
@@ -365,17 +259,12 @@ def _record(x, plant, w, row, t, inner_state):
         row[REC_FORCE + i] = w.force[i]
         row[REC_COMMAND + i] = w.command[i]
         row[REC_PL_MEASURED + i] = w.inner_measurement[i]
-        row[REC_PSEUDO_CONTROL + i] = inner_state.pseudo_control[i]
+        row[REC_PSEUDO_CONTROL + i] = w.diag[i]
         row[REC_XM_MEASURED + i] = w.inner_measurement[6 + i]
-        if plant.actuator == ACTUATOR_HYDRAULIC:
-            o = 12 + i * h.n_leg + 2 * h.n_line
-            row[REC_P1 + i] = x[o]
-            row[REC_P2 + i] = x[o + 1]
-            row[REC_XM + i] = w.xm_nodes[0, i]
-    row[REC_SUPPLY] = hp.supply_pressure(t, h.supply_times, h.supply_values)
+    plant.legs.record(x, plant, w, row, t, REC_P1, REC_P2, REC_XM, REC_SUPPLY)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _check(x, plant, w, full):
     """Return (status, leg) of the plant after a step.
 
@@ -392,68 +281,80 @@ def _check(x, plant, w, full):
                 return STATUS_NONFINITE, leg
     if not full:
         return STATUS_OK, -1
-    if plant.actuator == ACTUATOR_HYDRAULIC:
-        h = plant.hyd
-        limit = plant.pressure_limit
-        for i in range(6):
-            o = 12 + i * h.n_leg
-            pv1, pv2 = hp.port_pressures(x, o, h)
-            o += 2 * h.n_line
-            if max(abs(pv1), abs(pv2), x[o], x[o + 1]) > limit:
-                return STATUS_PRESSURE, i
+    leg = plant.legs.pressure_fault(x, plant)
+    if leg >= 0:
+        return STATUS_PRESSURE, leg
     mw = w.mech
     mk.leg_geometry(x[0:6], plant.mech, mw.rot, mw.q, mw.l, mw.length)
     for i in range(6):
         if mw.length[i] < plant.jack_length_min_m or mw.length[i] > plant.jack_length_max_m:
             return STATUS_STROKE, i
-        if plant.actuator == ACTUATOR_HYDRAULIC:
-            depth = abs(mw.length[i] - plant.hyd.neutral_length) - plant.hyd.act.half_stroke
-            if depth > 0.0:
-                w.counters[i, CNT_END_STOP_TICKS] += 1
-                w.counters[i, CNT_END_STOP_DEPTH] = max(w.counters[i, CNT_END_STOP_DEPTH], depth)
+        depth = plant.legs.end_stop_depth(i, mw.length[i], plant)
+        if depth > 0.0:
+            w.counters[i, CNT_END_STOP_TICKS] += 1
+            w.counters[i, CNT_END_STOP_DEPTH] = max(w.counters[i, CNT_END_STOP_DEPTH], depth)
     return STATUS_OK, -1
 
 
 @njit(cache=True, error_model="numpy")
+def plant_step(x, t, dt, plant, w, full_check):
+    """One plant step from ``t`` under the held command ``w.command``: the leg set's inputs,
+    the RK4 sub-steps, the checks (``full_check`` at outer-loop ticks). Returns
+    ``(status, leg)``."""
+    if not plant.legs.advance(w, t, dt, plant):
+        nv = w.valve_x.shape[0] // 6
+        for m in range(w.valve_x.shape[0]):
+            if not np.isfinite(w.valve_x[m]):
+                return STATUS_VALVE, m // nv
+    rk4_step(x, w.command, plant, w, t, dt)
+    return _check(x, plant, w, full_check)
+
+
+@njit(cache=True, error_model="numpy")
+def steps(x, step_begin, n_steps, dt, outer_every, plant, w):
+    """``n_steps`` plant steps under the held command ``w.command`` (no controllers: the
+    steppable plant). Returns ``(status, step, leg)`` as :func:`run_chunk`."""
+    for n in range(step_begin, step_begin + n_steps):
+        status, leg = plant_step(x, n * dt, dt, plant, w, (n + 1) % outer_every == 0)
+        if status != STATUS_OK:
+            return status, n + 1, leg
+    return STATUS_OK, step_begin + n_steps, -1
+
+
+@njit(cache=True, error_model="numpy")
 def run_chunk(x, step_begin, step_end, dt, outer_every, inner_every, reference,
-              outer_code, outer_state, outer_params, inner_code, inner_state, inner_params,
+              outer, outer_state, outer_params, inner, inner_state, inner_params,
               plant, w, record_every, record):
     """Advance the closed loop from plant step ``step_begin`` to ``step_end``.
 
+    ``outer`` and ``inner`` are the controllers' :class:`ControllerFunctions`.
     ``reference[k]`` is the outer controller's reference at its k-th tick. A record row is
     written before the step whose index is a multiple of ``record_every``. Returns
     ``(status, step, leg)``: the step where it stopped and the leg involved (-1 for none).
     """
-    n_nodes = 2 * plant.n_sub
     for n in range(step_begin, step_end):
         t = n * dt
         inner_tick = n % inner_every == 0
-        if inner_tick and inner_code != INNER_PASSTHROUGH:
-            measure_inner(x, plant, w)  # first: the outer loop reads the same pressures
+        if inner_tick:
+            plant.legs.measure_inner(x, plant, w)  # first: the outer loop reads the same P_L
         if n % outer_every == 0:
             measure(x, plant, w)
-            outer_step(outer_code, outer_state, w.measurement, reference[n // outer_every],
-                       outer_params, w.ctrl, w.force_ref)
+            outer.step(outer_state, w.measurement, reference[n // outer_every], outer_params,
+                       w.ctrl, w.force_ref)
             for i in range(6):
                 w.qd_ref[i] = reference[n // outer_every, 24 + i]
+                if not np.isfinite(w.force_ref[i]):
+                    return STATUS_FORCE_REF, n, i
         if inner_tick:
-            if inner_code == INNER_PASSTHROUGH:
-                for i in range(6):
-                    w.command[i] = w.force_ref[i]
-            else:
-                inner_step(inner_code, inner_state, w.inner_measurement, w.force_ref, w.qd_ref,
-                           inner_params, w.command)
+            inner.step(inner_state, w.inner_measurement, w.force_ref, w.qd_ref, inner_params,
+                       w.command, w.diag)
+            for i in range(6):
+                w.command[i] += w.command_offset[i]
+                if not np.isfinite(w.command[i]):
+                    return STATUS_COMMAND, n, i
         if n % record_every == 0:
-            _record(x, plant, w, record[n // record_every], t, inner_state)
-        if plant.actuator == ACTUATOR_HYDRAULIC:
-            if not hp.advance_valves(w.valve_x, w.command, t, dt, n_nodes, plant.valve_per_node,
-                                     plant.hyd, w.vstages, w.vxs, w.xm_nodes, w.ps_nodes):
-                for i in range(6):
-                    for m in range(w.valve_x.shape[1]):
-                        if not np.isfinite(w.valve_x[i, m]):
-                            return STATUS_VALVE, n + 1, i
-        rk4_step(x, w.command, plant, w, dt)
-        status, leg = _check(x, plant, w, (n + 1) % outer_every == 0)
+            _record(x, plant, w, record[n // record_every], t)
+        status, leg = plant_step(x, t, dt, plant, w, (n + 1) % outer_every == 0)
         if status != STATUS_OK:
             return status, n + 1, leg
     return STATUS_OK, step_end, -1

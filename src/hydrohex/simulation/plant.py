@@ -8,19 +8,16 @@ from their fastest eigenvalue (numerical Jacobian at representative operating po
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from hydrohex.hydraulics import lines as hl
-from hydrohex.hydraulics import valves as hv
+from hydrohex import blocks
+from hydrohex.core.integrate import numerical_jacobian
+from hydrohex.core.layout import StateLayout
 from hydrohex.parameters import MachineParameters, ParameterError
 from hydrohex.parameters.hydraulics import pack_actuator, pack_oil, pack_spool
-from hydrohex.parameters.lines import pack_line
-from hydrohex.parameters.valves import pack_second_order, pack_three_stage
-from hydrohex.simulation import blocks
 from hydrohex.simulation import hydraulic_plant as hp
 from hydrohex.simulation import kernels as sk
 
@@ -75,58 +72,41 @@ def _require(params: MachineParameters, *sections: str) -> None:
                 f"[actuator], [supply], the valve's and the line's sections)")
 
 
-def pack_hydraulics(params: MachineParameters, valve: str, line: str, n_line_modes: int,
+def pack_hydraulics(params: MachineParameters, valve, line, n_line_modes: int,
                     supply: SupplyProfile) -> hp.HydraulicParams:
-    """The kernels' hydraulic-leg parameters of a machine, with the chosen valve and line."""
-    _require(params, "oil", "main_spool", "actuator", "supply", "second_order_valve",
-             "three_stage_valve", "sensors")
-    valve_code = blocks.choose("valve", valve)
-    line_code = blocks.choose("line", line)
+    """The kernels' hydraulic-leg parameters of a machine, with the chosen valve and line
+    (names or :mod:`hydrohex.blocks` specs)."""
+    _require(params, "oil", "main_spool", "actuator", "supply")
+    valve_spec = blocks.resolve("valve", valve)
+    line_spec = blocks.resolve("line", line)
+    _require(params, *valve_spec.sections, *line_spec.sections)
     act = pack_actuator(params.actuator)
-    if line_code == hp.LINE_MODAL:
-        _require(params, "line")
-        import dataclasses
-
-        lp = pack_line(dataclasses.replace(params.line, n_modes=int(n_line_modes)))
-        # the truncated modes' share of the line capacitance sits at the chamber end
-        act = act._replace(dead_volume_1=act.dead_volume_1 + lp.chamber_volume_m3,
-                           dead_volume_2=act.dead_volume_2 + lp.chamber_volume_m3)
-        n_line = 2 * len(lp.a12)
-    else:
-        lp = hl.LineParams(np.ones(1), np.ones(1), -np.ones(1), np.zeros(1), np.zeros(1),
-                           np.zeros(1), 1.0, 1.0, 0.0)
-        n_line = 0
-    lp = hl.as_kernel_params(lp)
-    n_valve = {hp.VALVE_IDEAL: 0, hp.VALVE_SECOND_ORDER: hv.N_SECOND_ORDER,
-               hp.VALVE_THREE_STAGE: hv.N_THREE_STAGE}[valve_code]
-    xm_index = {hp.VALVE_IDEAL: 0, hp.VALVE_SECOND_ORDER: 0,
-                hp.VALVE_THREE_STAGE: hv.X_M}[valve_code]
+    lp, n_line, extra_volume = line_spec.pack(params, n_line_modes)
+    if extra_volume:
+        act = act._replace(dead_volume_1=act.dead_volume_1 + extra_volume,
+                           dead_volume_2=act.dead_volume_2 + extra_volume)
     sup = params.supply
     return hp.HydraulicParams(
-        valve=valve_code, n_valve=n_valve, xm_index=xm_index, line=line_code, n_line=n_line,
-        n_leg=2 * n_line + 2,
-        second_order=pack_second_order(params.second_order_valve),
-        three_stage=pack_three_stage(params.three_stage_valve),
+        valve=hp.ValveFunctions(valve_spec.derivatives, valve_spec.spool_position),
+        valve_rates=hp.valve_rates,
+        valve_params=valve_spec.pack(params), n_valve=int(valve_spec.n_states),
+        line=hp.LineFunctions(line_spec.inlet_pressure, line_spec.derivatives,
+                              line_spec.outlet_flow),
+        lp=lp, n_line=int(n_line), n_leg=StateLayout(True, int(n_line)).n_leg,
         x_max=float(params.main_spool.stroke_max_m),
         spool=pack_spool(params.main_spool, params.oil), act=act, oil=pack_oil(params.oil),
-        lp=lp, neutral_length=params.stroke.neutral_length_m,
+        neutral_length=params.stroke.neutral_length_m,
         p_t=float(sup.return_pressure_pa),
         supply_times=_padded(supply.times_s),
         supply_values=_padded(tuple(sup.supply_pressure_pa * f for f in supply.factors)),
     )
 
 
-@functools.lru_cache(maxsize=1)
-def inert_hydraulics() -> hp.HydraulicParams:
-    """Hydraulic parameters for a force-source run on a machine without hydraulic sections.
-
-    The compiled engine takes one plant type whatever the actuator, so such a run still
-    needs a :class:`HydraulicParams`; the force-source path never reads it. Built once from
-    the built-in SRS set (ideal valves, no lines, constant supply).
-    """
-    from hydrohex.parameters import load_parameters
-
-    return pack_hydraulics(load_parameters("srs"), "ideal", "none", 1, SupplyProfile())
+def layout_of(h: hp.HydraulicParams | None) -> StateLayout:
+    """The state layout of a plant with these hydraulic legs (None: force sources)."""
+    if h is None or h == ():
+        return StateLayout(False)
+    return StateLayout(True, h.n_line, h.n_valve)
 
 
 def pack_sensors(params: MachineParameters) -> sk.SensorParams:
@@ -145,50 +125,35 @@ def pack_sensors(params: MachineParameters) -> sk.SensorParams:
         xm_bias=s.spool_position_bias_m, xm_step=s.spool_position_quantisation_m)
 
 
-def initial_leg_states(h: hp.HydraulicParams, leg_forces: np.ndarray, p_s: float,
+def initial_leg_states(h: hp.HydraulicParams, valve, line, leg_forces: np.ndarray, p_s: float,
                        x: np.ndarray, valve_x: np.ndarray) -> None:
     """Start every leg in equilibrium with the given forces (N): chambers, lines, valve.
 
     The chambers share the mean pressure (P_s + P_t)/2 of a symmetric valve at null and
     carry P_L = F / A_p between them; the lines sit at their chamber's pressure with no
-    flow; the valves are at their null state.
+    flow; the valves are at their null state. ``valve_x`` is the flat valve state vector.
     """
+    valve_spec = blocks.resolve("valve", valve)
+    line_spec = blocks.resolve("line", line)
+    layout = layout_of(h)
     mean = 0.5 * (p_s + h.p_t)
-    n = h.n_line
     for i in range(6):
-        o = 12 + i * h.n_leg
         p_l = leg_forces[i] / h.act.area
         p1, p2 = mean + 0.5 * p_l, mean - 0.5 * p_l
         if not (h.p_t < p2 and p1 < p_s and h.p_t < p1 and p2 < p_s):
             raise ValueError(
                 f"leg {i + 1}: the initial force {leg_forces[i]:.4g} N needs a load pressure "
                 f"{p_l:.4g} Pa beyond what the supply can give")
-        x[o + 2 * n] = p1
-        x[o + 2 * n + 1] = p2
-        if h.line == hp.LINE_MODAL:
-            hl.modal_line_initial_state(p1, 0.0, h.lp, x[o:o + n])
-            hl.modal_line_initial_state(p2, 0.0, h.lp, x[o + n:o + 2 * n])
-        if h.valve == hp.VALVE_THREE_STAGE:
-            hv.three_stage_null_state(p_s, h.p_t, h.three_stage, valve_x[i])
-        elif h.valve == hp.VALVE_SECOND_ORDER:
-            hv.second_order_null_state(h.second_order, valve_x[i])
-
-
-def numerical_jacobian(fun, x0: np.ndarray) -> np.ndarray:
-    """Central-difference Jacobian of ``fun`` at ``x0`` (relative steps)."""
-    n = x0.size
-    jac = np.empty((n, n))
-    for j in range(n):
-        h = 1e-6 * max(abs(x0[j]), 1e-3)
-        xp, xm = x0.copy(), x0.copy()
-        xp[j] += h
-        xm[j] -= h
-        jac[:, j] = (fun(xp) - fun(xm)) / (2 * h)
-    return jac
+        x[layout.chambers(i)] = (p1, p2)
+        if h.n_line:
+            x[layout.line(i, 1)] = line_spec.initial_state(h.lp, p1, h.n_line)
+            x[layout.line(i, 2)] = line_spec.initial_state(h.lp, p2, h.n_line)
+        if h.n_valve:
+            valve_x[layout.valve(i)] = valve_spec.null_state(h.valve_params, p_s, h.p_t)
 
 
 def fastest_plant_eigenvalue(plant: sk.PlantParams, x0: np.ndarray, p_s: float,
-                             extreme_pose: np.ndarray | None = None) -> float:
+                             line, extreme_pose: np.ndarray | None = None) -> float:
     """Largest |λ| (1/s) of the plant Jacobian over representative operating points.
 
     Points: the initial state with the spool at null and at ± full opening, and the states
@@ -197,17 +162,19 @@ def fastest_plant_eigenvalue(plant: sk.PlantParams, x0: np.ndarray, p_s: float,
     (the reference's pose farthest from mid-stroke, where a chamber is smallest and
     stiffest).
     """
-    best = _fastest_at(plant, x0, p_s)
+    best = _fastest_at(plant, x0, p_s, line)
     if extreme_pose is not None:
         x = x0.copy()
         x[0:6] = extreme_pose
         x[6:12] = 0.0
-        best = max(best, _fastest_at(plant, x, p_s))
+        best = max(best, _fastest_at(plant, x, p_s, line))
     return best
 
 
-def _fastest_at(plant: sk.PlantParams, x0: np.ndarray, p_s: float) -> float:
+def _fastest_at(plant: sk.PlantParams, x0: np.ndarray, p_s: float, line) -> float:
     h = plant.hyd
+    line_spec = blocks.resolve("line", line)
+    layout = layout_of(h)
     w = sk.make_engine_work(x0.size, h.n_valve, 1)
     w.ps_nodes[:] = p_s
     zero = np.zeros(6)
@@ -220,16 +187,15 @@ def _fastest_at(plant: sk.PlantParams, x0: np.ndarray, p_s: float) -> float:
     points = []
     for opening in (0.0, 1.0, -1.0):
         points.append((x0.copy(), opening))
-    n = h.n_line
     for sign in (1.0, -1.0):
         x = x0.copy()
         for i in range(6):
-            o = 12 + i * h.n_leg + 2 * n
             hi, lo = p_s - 0.01 * (p_s - h.p_t), h.p_t + 0.01 * (p_s - h.p_t)
-            x[o], x[o + 1] = (hi, lo) if sign > 0 else (lo, hi)
-            if h.line == hp.LINE_MODAL:
-                hl.modal_line_initial_state(x[o], 0.0, h.lp, x[o - 2 * n:o - n])
-                hl.modal_line_initial_state(x[o + 1], 0.0, h.lp, x[o - n:o])
+            p1, p2 = (hi, lo) if sign > 0 else (lo, hi)
+            x[layout.chambers(i)] = (p1, p2)
+            if h.n_line:
+                x[layout.line(i, 1)] = line_spec.initial_state(h.lp, p1, h.n_line)
+                x[layout.line(i, 2)] = line_spec.initial_state(h.lp, p2, h.n_line)
         points.append((x, sign))
     fastest = 0.0
     for x, opening in points:
@@ -238,25 +204,35 @@ def _fastest_at(plant: sk.PlantParams, x0: np.ndarray, p_s: float) -> float:
     return fastest
 
 
-def fastest_valve_eigenvalue(h: hp.HydraulicParams, p_s: float) -> float:
+def fastest_valve_eigenvalue(h: hp.HydraulicParams, valve, p_s: float) -> float:
     """Largest |λ| (1/s) of one valve's Jacobian at null and at ± full steady opening."""
-    if h.valve == hp.VALVE_IDEAL:
+    if h.n_valve == 0:
         return 0.0
-    fastest = 0.0
-    x0 = np.zeros(h.n_valve)
-    if h.valve == hp.VALVE_THREE_STAGE:
-        hv.three_stage_null_state(p_s, h.p_t, h.three_stage, x0)
+    valve_spec = blocks.resolve("valve", valve)
+    x0 = valve_spec.null_state(h.valve_params, p_s, h.p_t)
     dx = np.zeros(h.n_valve)
+    fastest = 0.0
     for u in (0.0, 0.5, -0.5):
         x = x0.copy()
-        x[h.xm_index] = u * h.x_max
+        x[_output_index(valve_spec, h, x0)] = u * h.x_max
 
         def fun(xx, u=u):
-            hp.valve_derivatives(xx, u, p_s, h.p_t, h.valve, h.second_order, h.three_stage, dx)
+            valve_spec.derivatives(xx, 0, u, p_s, h.p_t, h.valve_params, dx)
             return dx.copy()
 
         fastest = max(fastest, float(np.abs(np.linalg.eigvals(numerical_jacobian(fun, x))).max()))
     return fastest
+
+
+def _output_index(valve_spec, h, x0: np.ndarray) -> int:
+    """Which valve state is x_m: the one whose change moves the block's output."""
+    base = valve_spec.spool_position(x0, 0, 0.0, h.valve_params)
+    for m in range(x0.size):
+        x = x0.copy()
+        x[m] += 1e-6
+        if valve_spec.spool_position(x, 0, 0.0, h.valve_params) != base:
+            return m
+    raise blocks.BlockError(f"valve {valve_spec.name!r}: spool_position depends on no state")
 
 
 def substeps_for(eigenvalue: float, step_s: float) -> int:

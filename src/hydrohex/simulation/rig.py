@@ -13,7 +13,7 @@ import dataclasses
 import numpy as np
 import xarray as xr
 
-from hydrohex.control import force
+from hydrohex import blocks
 from hydrohex.control.inner import (
     CdpSettings,
     HydraulicBelief,
@@ -22,7 +22,8 @@ from hydrohex.control.inner import (
     pack_inner,
 )
 from hydrohex.parameters import MachineParameters
-from hydrohex.simulation import blocks, plant
+from hydrohex.simulation import kernels as sk
+from hydrohex.simulation import plant
 from hydrohex.simulation import rig_kernels as rk
 from hydrohex.simulation.run import SimulationError
 
@@ -50,24 +51,25 @@ def simulate_rig(machine: MachineParameters, controller: str = "indi", *,
     if not mass_kg > 0 or not duration_s > 0 or not period_s > 0:
         raise ValueError(f"mass_kg = {mass_kg!r}, duration_s = {duration_s!r}, period_s = "
                          f"{period_s!r}: must all be positive")
-    code = blocks.choose("inner_controller", controller)
+    spec = blocks.resolve("inner_controller", controller)
     h = plant.pack_hydraulics(machine, valve, line, 1, plant.SupplyProfile())
     belief = belief if belief is not None else HydraulicBelief.from_machine(machine)
     params = pack_inner(belief, period_s, indi or IndiSettings(), cdp or CdpSettings(),
                         pid or PidSettings(), pressure_gain)
-    state = force.make_state(params)
+    state = spec.make_state(params)
     p_s = float(h.supply_values[0])
-    x = np.zeros(12 + 6 * h.n_leg)
-    valve_x = np.zeros((6, h.n_valve))
-    plant.initial_leg_states(h, np.zeros(6), p_s, x, valve_x)
-    lam = plant.fastest_valve_eigenvalue(h, p_s)
+    x = np.zeros(plant.layout_of(h).size)
+    valve_x = np.zeros(6 * h.n_valve)
+    plant.initial_leg_states(h, valve, line, np.zeros(6), p_s, x, valve_x)
+    lam = plant.fastest_valve_eigenvalue(h, valve, p_s)
     per_node = plant.substeps_for(lam, period_s / 2)
     n_steps = round(duration_s / period_s)
     record = np.full((n_steps, rk.RIG_SIZE), np.nan)
     f_amp = amplitude * (machine.supply.supply_pressure_pa
                          - machine.supply.return_pressure_pa) * h.act.area
-    done = rk.run_rig(x, valve_x, n_steps, period_s, float(mass_kg), f_amp,
-                      float(frequency_hz), code, state, params, h, per_node, record)
+    done = rk.run_rig(rk.rig_rates, x, valve_x, n_steps, period_s, float(mass_kg), f_amp,
+                      float(frequency_hz), sk.ControllerFunctions(spec.init, spec.step), state,
+                      params, h, per_node, record)
     if done < n_steps:
         raise SimulationError(f"rig with {controller} diverged at t = {done * period_s:.4f} s")
     t = np.arange(n_steps) * period_s

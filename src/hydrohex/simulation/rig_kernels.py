@@ -15,7 +15,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from hydrohex.control import force as fc
+from hydrohex.core.integrate import rk4
+from hydrohex.core.layout import chamber_offset, leg_offset
 from hydrohex.simulation import hydraulic_plant as hp
 from hydrohex.simulation import kernels as sk
 
@@ -30,12 +31,13 @@ RIG_POSITION = 36
 RIG_SIZE = 42
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _rig_derivatives(x, h, mass, xm_nodes, ps_nodes, node, force, dx):
-    n = h.n_leg
+@njit(cache=True, error_model="numpy")
+def rig_rates(x, t, node, ctx, dx):
+    """The six rigs as one continuous block for :func:`~hydrohex.core.integrate.rk4`."""
+    h, mass, xm_nodes, ps_nodes, force = ctx
     for i in range(6):
-        force[i] = hp.leg_derivatives(x, 12 + i * n, x[i], x[6 + i], xm_nodes[node, i],
-                                      ps_nodes[node], h, dx)
+        force[i] = hp.leg_derivatives(x, leg_offset(i, h.n_leg), x[i], x[6 + i],
+                                      xm_nodes[node, i], ps_nodes[node], h, dx)
         dx[i] = x[6 + i]
         dx[6 + i] = force[i] / mass
 
@@ -53,17 +55,20 @@ def square_wave(t, amplitude, frequency_hz):
 
 
 @njit(cache=True, error_model="numpy")
-def run_rig(x, valve_x, n_steps, dt, mass, force_amplitude, frequency_hz, inner_code,
+def run_rig(rates, x, valve_x, n_steps, dt, mass, force_amplitude, frequency_hz, inner,
             inner_state, inner_params, h, valve_per_node, record):
     """Advance the rigs ``n_steps`` plant steps (inner loop every step); fill ``record``.
 
+    ``rates`` is :func:`rig_rates` (passed in: a compiled function handed on as a value
+    must arrive as an argument for the loop to be cached). ``inner`` is the controller's
+    :class:`~hydrohex.simulation.kernels.ControllerFunctions`.
     Returns the number of steps done (less than ``n_steps`` if the state became non-finite).
     """
     n = x.shape[0]
-    stages = np.zeros((4, n))
-    xs = np.zeros(n)
-    vstages = np.zeros((4, valve_x.shape[1]))
-    vxs = np.zeros(valve_x.shape[1])
+    k1, k2, k3, k4, xs = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+    nv = valve_x.shape[0]
+    vk1, vk2, vk3, vk4, vxs = np.zeros(nv), np.zeros(nv), np.zeros(nv), np.zeros(nv), \
+        np.zeros(nv)
     xm_nodes = np.zeros((3, 6))
     ps_nodes = np.zeros(3)
     meas = np.zeros(sk.INNER_MEASUREMENT_SIZE)
@@ -71,15 +76,16 @@ def run_rig(x, valve_x, n_steps, dt, mass, force_amplitude, frequency_hz, inner_
     qd_ref = np.zeros(6)
     command = np.zeros(6)
     force = np.zeros(6)
+    diag = np.zeros(6)
     for i in range(6):
-        xm_nodes[0, i] = valve_x[i, h.xm_index] if h.n_valve > 0 else 0.0
-    weights = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
+        xm_nodes[0, i] = h.valve.spool_position(valve_x, i * h.n_valve, 0.0, h.valve_params)
+    ctx = (h, mass, xm_nodes, ps_nodes, force)
     for k in range(n_steps):
         t = k * dt
         ref = square_wave(t, force_amplitude, frequency_hz)
         for i in range(6):
-            o = 12 + i * h.n_leg + 2 * h.n_line
-            meas[i] = x[o] - x[o + 1]  # exact load pressure in the chambers (§2.4.3)
+            c = chamber_offset(leg_offset(i, h.n_leg), h.n_line)
+            meas[i] = x[c] - x[c + 1]  # exact load pressure in the chambers (§2.4.3)
             meas[6 + i] = xm_nodes[0, i]
             meas[12 + i] = x[6 + i]
             meas[18 + i] = x[i]
@@ -87,37 +93,27 @@ def run_rig(x, valve_x, n_steps, dt, mass, force_amplitude, frequency_hz, inner_
         if k == 0:
             for i in range(6):
                 force[i] = inner_params.area * meas[i]
-            fc.init_state(inner_state, meas, force, inner_params)
-        sk.inner_step(inner_code, inner_state, meas, force_ref, qd_ref, inner_params, command)
+            inner.init(inner_state, meas, force, inner_params)
+        inner.step(inner_state, meas, force_ref, qd_ref, inner_params, command, diag)
         for i in range(6):
             row = record[k]
-            o = 12 + i * h.n_leg + 2 * h.n_line
-            row[RIG_FORCE + i] = hp.leg_force(x, 12 + i * h.n_leg, x[i], x[6 + i], h)
+            o = leg_offset(i, h.n_leg)
+            c = chamber_offset(o, h.n_line)
+            row[RIG_FORCE + i] = hp.leg_force(x, o, x[i], x[6 + i], h)
             row[RIG_FORCE_REF + i] = force_ref[i]
-            row[RIG_LOAD_PRESSURE + i] = x[o] - x[o + 1]
+            row[RIG_LOAD_PRESSURE + i] = x[c] - x[c + 1]
             row[RIG_SPOOL + i] = xm_nodes[0, i]
             row[RIG_COMMAND + i] = command[i]
-            row[RIG_PSEUDO_CONTROL + i] = inner_state.pseudo_control[i]
+            row[RIG_PSEUDO_CONTROL + i] = diag[i]
             row[RIG_POSITION + i] = x[i]
-        hp.advance_valves(valve_x, command, t, dt, 2, valve_per_node, h, vstages, vxs,
-                          xm_nodes, ps_nodes)
-        for st in range(4):
-            if st == 0:
-                for j in range(n):
-                    xs[j] = x[j]
-            else:
-                c = dt * (0.5 if st < 3 else 1.0)
-                for j in range(n):
-                    xs[j] = x[j] + c * stages[st - 1, j]
-            _rig_derivatives(xs, h, mass, xm_nodes, ps_nodes, (0, 1, 1, 2)[st], force,
-                             stages[st])
+        hp.advance_valves(valve_x, command, t, dt, 2, valve_per_node, h, vk1, vk2, vk3, vk4,
+                          vxs, xm_nodes, ps_nodes)
+        rk4(rates, x, t, dt, 1, 0, ctx, k1, k2, k3, k4, xs)
         total = 0.0
         for j in range(n):
-            x[j] += dt * (weights[0] * stages[0, j] + weights[1] * stages[1, j]
-                          + weights[2] * stages[2, j] + weights[3] * stages[3, j])
             total += x[j]
         for i in range(6):
-            hp.floor_leg_pressures(x, 12 + i * h.n_leg, h)
+            hp.floor_leg_pressures(x, leg_offset(i, h.n_leg), h)
         if not np.isfinite(total):
             return k + 1
     return n_steps

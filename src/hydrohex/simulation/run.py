@@ -9,14 +9,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hydrohex import trajectories
-from hydrohex.control import force, inner, motion, outer
+from hydrohex import blocks, trajectories
 from hydrohex.control.inner import CdpSettings, HydraulicBelief, IndiSettings, PidSettings
 from hydrohex.control.outer import ComputedTorqueSettings, IndiMotionSettings
 from hydrohex.mechanics import check_trajectory, inverse_dynamics, joint_trajectory
 from hydrohex.parameters import MachineParameters, load_parameters, pack_mechanics
-from hydrohex.simulation import blocks, plant
 from hydrohex.simulation import kernels as sk
+from hydrohex.simulation import plant
 from hydrohex.simulation.plant import SupplyProfile
 
 if TYPE_CHECKING:
@@ -75,6 +74,7 @@ class Scenario:
     plant_substeps: int | None = None
     valve_substeps: int | None = None
     seed: int = 0
+    block_settings: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.belief is None:
@@ -83,16 +83,17 @@ class Scenario:
             object.__setattr__(self, "hydraulic_belief",
                                HydraulicBelief.from_machine(self.belief))
         if self.controller_mechanics is None:
-            legless = self.outer_controller == "indi"
-            object.__setattr__(self, "controller_mechanics", "legless" if legless else "full")
+            mech = blocks.resolve("outer_controller", self.outer_controller).mechanics
+            object.__setattr__(self, "controller_mechanics", mech)
         offsets = tuple(float(v) for v in self.valve_offsets)
         if len(offsets) != 6 or not all(math.isfinite(v) and abs(v) < 1 for v in offsets):
             raise ValueError(f"valve_offsets = {self.valve_offsets!r}: six finite normalised "
                              "commands in (-1, 1)")
         object.__setattr__(self, "valve_offsets", offsets)
         if self.inner_controller is None:
-            inner = "passthrough" if self.actuator == "force_source" else "pressure_p"
-            object.__setattr__(self, "inner_controller", inner)
+            hydraulic = blocks.resolve("actuator", self.actuator).hydraulic
+            object.__setattr__(self, "inner_controller",
+                               "pressure_p" if hydraulic else "passthrough")
         for name in ("plant_period_s", "inner_period_s", "outer_period_s", "record_period_s"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
@@ -104,19 +105,19 @@ class Scenario:
         for name in ("kp_n_m", "kd_n_s_m"):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ValueError(f"{name} = {getattr(self, name)!r}: must be non-negative")
-        blocks.choose("actuator", self.actuator)
-        blocks.choose("valve", self.valve)
-        blocks.choose("line", self.line)
-        blocks.choose("mechanics", self.mechanics)
-        blocks.choose("mechanics", self.controller_mechanics)
-        blocks.choose("outer_controller", self.outer_controller)
-        blocks.choose("inner_controller", self.inner_controller)
-        hydraulic = self.actuator == "hydraulic"
-        if hydraulic == (self.inner_controller == "passthrough"):
+        actuator = blocks.resolve("actuator", self.actuator)
+        blocks.resolve("valve", self.valve)
+        blocks.resolve("line", self.line)
+        blocks.resolve_mechanics(self.mechanics)
+        blocks.resolve_mechanics(self.controller_mechanics)
+        blocks.resolve("outer_controller", self.outer_controller)
+        inner_spec = blocks.resolve("inner_controller", self.inner_controller)
+        if actuator.name not in inner_spec.actuators:
             raise ValueError(
-                f"inner_controller = {self.inner_controller!r} does not fit actuator = "
-                f"{self.actuator!r}: force sources take the force reference ('passthrough'), "
-                "hydraulic legs a valve command from a force controller")
+                f"inner_controller = {inner_spec.name!r} does not fit actuator = "
+                f"{actuator.name!r}: it drives {', '.join(inner_spec.actuators)} legs "
+                "(force sources take the force reference, 'passthrough'; hydraulic legs a "
+                "valve command from a force controller)")
         for name in ("plant_substeps", "valve_substeps"):
             value = getattr(self, name)
             if value is not None and not (isinstance(value, int) and value >= 1):
@@ -126,6 +127,24 @@ class Scenario:
             raise ValueError(f"line_modes = {self.line_modes!r}: must be an integer 1..20")
         if not (math.isfinite(self.pressure_gain) and self.pressure_gain > 0):
             raise ValueError(f"pressure_gain = {self.pressure_gain!r}: must be positive")
+
+    def block(self, kind: str):
+        """The spec of this scenario's block of ``kind``."""
+        return blocks.resolve(kind, getattr(self, kind))
+
+    def settings_of(self, spec):
+        """The settings a user block gets: ``block_settings[name]``, as its settings type."""
+        given = self.block_settings.get(spec.name)
+        if spec.settings is None:
+            return given
+        if given is None:
+            return spec.settings()
+        if isinstance(given, dict):
+            try:
+                return spec.settings(**given)
+            except TypeError as exc:
+                raise ValueError(f"block_settings.{spec.name}: {exc}") from None
+        return given
 
     def steps_per(self, name: str) -> int:
         """Plant steps per period ``name``; refuses periods that are not whole multiples."""
@@ -152,40 +171,150 @@ def _reference(scn: Scenario, times: np.ndarray, mech) -> np.ndarray:
 
 def pack_plant(scn: Scenario, n_sub: int = 1, valve_per_node: int = 1) -> sk.PlantParams:
     """The kernels' plant parameters for a scenario (sub-steps as given)."""
-    with_legs = blocks.choose("mechanics", scn.mechanics)
+    with_legs = blocks.resolve_mechanics(scn.mechanics)
     stroke = scn.machine.stroke
-    actuator = blocks.choose("actuator", scn.actuator)
-    if scn.actuator == "hydraulic" or scn.machine.oil is not None:
+    actuator = scn.block("actuator")
+    if actuator.hydraulic:
         hyd = plant.pack_hydraulics(scn.machine, scn.valve, scn.line, scn.line_modes,
                                     scn.supply)
+        n_leg, limit = hyd.n_leg, 10.0 * max(hyd.supply_values)
     else:
-        hyd = plant.inert_hydraulics()
+        hyd, n_leg, limit = (), 0, math.inf
     return sk.PlantParams(
         mech=pack_mechanics(scn.machine, legless=not with_legs),
         with_legs=with_legs,
-        actuator=actuator,
-        n_actuator_states=hyd.n_leg if actuator == sk.ACTUATOR_HYDRAULIC else 0,
+        legs=actuator.legs,
+        rates=sk.plant_rates,
+        n_actuator_states=n_leg,
         jack_length_min_m=stroke.jack_length_min_m - stroke.buffer_length_m,
         jack_length_max_m=stroke.jack_length_max_m + stroke.buffer_length_m,
         hyd=hyd,
         n_sub=n_sub,
         valve_per_node=valve_per_node,
-        pressure_limit=10.0 * max(hyd.supply_values),
+        pressure_limit=limit,
         sensors=plant.pack_sensors(scn.machine),
     )
 
 
-def pack_outer(scn: Scenario) -> motion.OuterParams:
+def pack_outer(scn: Scenario):
     """The outer controller's parameters, from the belief (never the plant's truth)."""
-    return outer.pack_outer(scn.belief, blocks.choose("mechanics", scn.controller_mechanics),
-                            scn.outer_period_s, scn.kp_n_m, scn.kd_n_s_m, scn.indi_motion,
-                            scn.computed_torque)
+    spec = scn.block("outer_controller")
+    return spec.pack(scn, scn.settings_of(spec))
 
 
-def pack_inner(scn: Scenario) -> force.InnerParams:
-    """The inner controllers' parameters, from their hydraulic belief (never the plant)."""
-    return inner.pack_inner(scn.hydraulic_belief, scn.inner_period_s, scn.indi, scn.cdp,
-                            scn.pid, scn.pressure_gain, scn.valve_offsets)
+def pack_inner(scn: Scenario):
+    """The inner controller's parameters, from its hydraulic belief (never the plant)."""
+    spec = scn.block("inner_controller")
+    return spec.pack(scn, scn.settings_of(spec))
+
+
+@dataclass
+class Assembly:
+    """A scenario packed for the engine: everything :func:`simulate` and
+    :class:`~hydrohex.simulation.steppable.Plant` hand to the compiled functions."""
+
+    scenario: Scenario
+    plant: sk.PlantParams
+    x: np.ndarray
+    work: sk.EngineWork
+    substeps: dict
+    joint_trajectory: object
+    reference: np.ndarray
+    reference_mech: object
+    inner: sk.ControllerFunctions
+    inner_params: object
+    inner_state: object
+    outer: sk.ControllerFunctions
+    outer_params: object
+    outer_state: object
+    n_steps: int
+    outer_every: int
+    inner_every: int
+    record_every: int
+
+
+def assemble(scn: Scenario) -> Assembly:
+    """Pack a scenario, check its reference, start the plant and both controllers.
+
+    Raises
+    ------
+    TrajectoryError
+        If the reference leaves the stroke or the rate limits.
+    BlockError
+        If a controller block breaks its protocol (names the block and what is wrong).
+    """
+    dt = scn.plant_period_s
+    n_steps = round(scn.end_s / dt)
+    outer_every = scn.steps_per("outer_period_s")
+    inner_every = scn.steps_per("inner_period_s")
+    record_every = scn.steps_per("record_period_s")
+    ref_mech = pack_mechanics(scn.belief,
+                              legless=not blocks.resolve_mechanics(scn.controller_mechanics))
+    n_outer = n_steps // outer_every + 1
+    jt, reference = _reference(scn, np.arange(n_outer) * scn.outer_period_s, ref_mech)
+    pl, x, w, substeps = initial_plant(scn, jt)
+    check_trajectory(jt, scn.machine.stroke, pl.mech)
+    inner_spec, outer_spec = scn.block("inner_controller"), scn.block("outer_controller")
+    outer_params = pack_outer(scn)
+    outer_state = outer_spec.make_state(outer_params)
+    inner_params = pack_inner(scn)
+    inner_state = inner_spec.make_state(inner_params)
+    inner = sk.ControllerFunctions(inner_spec.init, inner_spec.step)
+    outer = sk.ControllerFunctions(outer_spec.init, outer_spec.step)
+    if pl.n_actuator_states:
+        w.command_offset[:] = scn.valve_offsets
+    sk.seed_sensors(int(scn.seed))
+    _checked(inner_spec, sk.start_inner, x, pl, w, inner, inner_state, inner_params)
+    _checked(outer_spec, sk.start_outer, x, pl, w, outer, outer_state, outer_params,
+             reference[0])
+    return Assembly(scn, pl, x, w, substeps, jt, reference, ref_mech, inner, inner_params,
+                    inner_state, outer, outer_params, outer_state, n_steps, outer_every,
+                    inner_every, record_every)
+
+
+def _checked(spec, fn, *args):
+    """Call a compiled start-up function; a block that does not compile for its arguments
+    gets a one-line error naming it instead of numba's typing report."""
+    from numba.core.errors import TypingError
+
+    try:
+        return fn(*args)
+    except TypingError as exc:
+        import os
+
+        if os.environ.get("HYDROHEX_DEBUG"):
+            raise
+        lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+        first = next((line for line in lines if not line.startswith(("Failed in", "-", "During:",
+                                                                     "File", "^", "<"))),
+                     lines[0] if lines else "typing failed")
+        raise blocks.BlockError(
+            f"{spec.kind} {spec.name!r}: its compiled functions do not fit the protocol "
+            f"({', '.join(blocks.SIGNATURES[spec.kind]['step'])}) with its params and "
+            f"state: {first}") from None
+
+
+def advance(asm: Assembly, begin: int, end: int, record: np.ndarray) -> tuple[int, int, int]:
+    """Run plant steps ``begin`` to ``end`` of an assembled scenario (the engine)."""
+    return sk.run_chunk(asm.x, begin, end, asm.scenario.plant_period_s, asm.outer_every,
+                        asm.inner_every, asm.reference, asm.outer, asm.outer_state,
+                        asm.outer_params, asm.inner, asm.inner_state, asm.inner_params,
+                        asm.plant, asm.work, asm.record_every, record)
+
+
+def raise_for_status(scn: Scenario, status: int, step: int, leg: int) -> None:
+    """The :class:`SimulationError` of a run that stopped (nothing if it did not)."""
+    if status == sk.STATUS_OK:
+        return
+    block = f"the {blocks.block_name('actuator', scn.actuator)} actuator of leg {leg + 1}" \
+        if leg >= 0 else "the plant"
+    if status == sk.STATUS_VALVE:
+        block = f"leg {leg + 1} ({blocks.block_name('valve', scn.valve)})"
+    elif status in (sk.STATUS_COMMAND, sk.STATUS_FORCE_REF):
+        kind = "inner_controller" if status == sk.STATUS_COMMAND else "outer_controller"
+        block = f"{kind} {blocks.block_name(kind, getattr(scn, kind))!r} (leg {leg + 1})"
+    raise SimulationError(f"simulation diverged at t = {step * scn.plant_period_s:.4f} s: "
+                          + sk.STATUS_MESSAGES[status].format(block=block))
 
 
 def simulate(scn: Scenario | None = None, progress: bool = False) -> xr.Dataset:
@@ -199,26 +328,10 @@ def simulate(scn: Scenario | None = None, progress: bool = False) -> xr.Dataset:
         If the run diverges (names the block, the leg and the time).
     """
     scn = Scenario() if scn is None else scn
+    asm = assemble(scn)
     dt = scn.plant_period_s
-    n_steps = round(scn.end_s / dt)
-    outer_every = scn.steps_per("outer_period_s")
-    inner_every = scn.steps_per("inner_period_s")
-    record_every = scn.steps_per("record_period_s")
-    outer = pack_outer(scn)
-    n_outer = n_steps // outer_every + 1
-    jt, reference = _reference(scn, np.arange(n_outer) * scn.outer_period_s, outer.mech)
-    pl, x, w, substeps = _initial_plant(scn, jt)
-    check_trajectory(jt, scn.machine.stroke, pl.mech)
-    record = np.full((-(-n_steps // record_every), sk.REC_SIZE), np.nan)
-    outer_state = motion.make_state(outer)
-    inner_params = pack_inner(scn)
-    inner_state = force.make_state(inner_params)
-    inner_code = blocks.choose("inner_controller", scn.inner_controller)
-    outer_code = blocks.choose("outer_controller", scn.outer_controller)
-    sk.seed_sensors(int(scn.seed))
-    sk.start_inner(x, pl, w, inner_state, inner_params)
-    sk.start_outer(x, pl, w, outer_state, outer, reference[0])
-
+    n_steps = asm.n_steps
+    record = np.full((-(-n_steps // asm.record_every), sk.REC_SIZE), np.nan)
     chunk = max(1, round(0.5 / dt))
     bar = _progress(progress, scn.end_s)
     status, step, leg = sk.STATUS_OK, 0, -1
@@ -226,28 +339,20 @@ def simulate(scn: Scenario | None = None, progress: bool = False) -> xr.Dataset:
         task = bar.add_task("simulating", total=n_steps * dt) if progress else None
         for begin in range(0, n_steps, chunk):
             end = min(n_steps, begin + chunk)
-            status, step, leg = sk.run_chunk(
-                x, begin, end, dt, outer_every, inner_every, reference, outer_code,
-                outer_state, outer, inner_code, inner_state, inner_params, pl, w,
-                record_every, record)
+            status, step, leg = advance(asm, begin, end, record)
             if progress:
                 bar.update(task, completed=end * dt)
             if status != sk.STATUS_OK:
                 break
-    if status != sk.STATUS_OK:
-        block = f"the {scn.actuator} actuator of leg {leg + 1}" if leg >= 0 else "the plant"
-        if status == sk.STATUS_VALVE:
-            block = f"leg {leg + 1} ({scn.valve})"
-        raise SimulationError(
-            f"simulation diverged at t = {step * dt:.4f} s: "
-            + sk.STATUS_MESSAGES[status].format(block=block))
+    raise_for_status(scn, status, step, leg)
     from hydrohex.simulation.result import build_dataset  # xarray only once the run is done
 
-    times = np.arange(record.shape[0]) * record_every * dt
-    return build_dataset(scn, times, record, outer.mech, w.counters, substeps)
+    times = np.arange(record.shape[0]) * asm.record_every * dt
+    return build_dataset(scn, times, record, asm.reference_mech, asm.work.counters,
+                         asm.substeps)
 
 
-def _initial_plant(scn: Scenario, jt):
+def initial_plant(scn: Scenario, jt):
     """Packed plant with its sub-steps, initial state and engine memory.
 
     The platform starts on the reference; hydraulic legs start in equilibrium with the
@@ -262,23 +367,24 @@ def _initial_plant(scn: Scenario, jt):
     x[6:12] = jt.velocity[0]
     forces = inverse_dynamics(jt.pose[0], jt.velocity[0], jt.acceleration[0], pl.mech,
                               legs=pl.with_legs)
-    if pl.actuator != sk.ACTUATOR_HYDRAULIC:
+    if not pl.n_actuator_states:
         w = sk.make_engine_work(n_state)
         w.command[:] = forces  # the force sources start applying the equilibrium forces
         return pl, x, w, substeps
     h = pl.hyd
     p_s0 = float(h.supply_values[0])
-    valve_x = np.zeros((6, h.n_valve))
-    plant.initial_leg_states(h, forces, p_s0, x, valve_x)
+    valve_x = np.zeros(6 * h.n_valve)
+    plant.initial_leg_states(h, scn.valve, scn.line, forces, p_s0, x, valve_x)
     extreme = jt.pose[np.argmax(np.abs(jt.q - h.neutral_length).max(axis=1))]
-    lam_plant = plant.fastest_plant_eigenvalue(pl, x, p_s0, extreme)
+    lam_plant = plant.fastest_plant_eigenvalue(pl, x, p_s0, scn.line, extreme)
     n_sub = scn.plant_substeps or plant.substeps_for(lam_plant, dt)
-    lam_valve = plant.fastest_valve_eigenvalue(h, p_s0)
+    lam_valve = plant.fastest_valve_eigenvalue(h, scn.valve, p_s0)
     per_node = scn.valve_substeps or plant.substeps_for(lam_valve, dt / (2 * n_sub))
     pl = pl._replace(n_sub=n_sub, valve_per_node=per_node)
     w = sk.make_engine_work(n_state, h.n_valve, n_sub)
     w.valve_x[:] = valve_x
-    w.xm_nodes[:] = valve_x[:, h.xm_index][None, :] if h.n_valve else 0.0
+    for i in range(6):
+        w.xm_nodes[:, i] = h.valve.spool_position(valve_x, i * h.n_valve, 0.0, h.valve_params)
     substeps = {"plant_substeps": n_sub, "plant_fastest_eigenvalue_per_s": lam_plant,
                 "valve_substeps": 2 * n_sub * per_node if h.n_valve else 0,
                 "valve_fastest_eigenvalue_per_s": lam_valve}

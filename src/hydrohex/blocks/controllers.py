@@ -1,0 +1,56 @@
+"""The built-in controller blocks.
+
+Inner (force): ``passthrough`` (force sources), ``pressure_p``, ``indi``, ``cdp``, ``pid``.
+Outer (motion): ``feedforward_pd``, ``indi``, ``computed_torque``. The built-ins share one
+parameter tuple per loop (:class:`~hydrohex.control.force.InnerParams`,
+:class:`~hydrohex.control.motion.OuterParams`), packed from the scenario's settings of
+each (``indi``, ``cdp``, ``pid``, ``indi_motion``, ``computed_torque``, the gains).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hydrohex.blocks.registry import InnerController, OuterController, register
+from hydrohex.control import force, motion
+
+
+def _pack_inner(scn, settings):
+    from hydrohex.control.inner import pack_inner
+
+    return pack_inner(scn.hydraulic_belief, scn.inner_period_s, scn.indi, scn.cdp, scn.pid,
+                      scn.pressure_gain)
+
+
+def _pack_outer(scn, settings):
+    from hydrohex.blocks import resolve_mechanics
+    from hydrohex.control.outer import pack_outer
+
+    return pack_outer(scn.belief, resolve_mechanics(scn.controller_mechanics),
+                      scn.outer_period_s, scn.kp_n_m, scn.kd_n_s_m, scn.indi_motion,
+                      scn.computed_torque)
+
+
+PASSTHROUGH = register(InnerController(
+    name="passthrough", description="force sources: the command is the force reference",
+    init=force.passthrough_init, step=force.passthrough_step,
+    pack=lambda scn, settings: np.zeros(1), make_state=lambda params: np.zeros(1),
+    actuators=("force_source",)))
+
+for _name, _step, _text in (
+        ("pressure_p", force.pressure_p_step, "proportional load-pressure loop"),
+        ("indi", force.indi_step, "practical INDI, thesis eq. 4.30–4.35"),
+        ("cdp", force.cdp_step, "NDI / cascaded ΔP of the SRS, thesis eq. 3.35"),
+        ("pid", force.pid_step, "PID with a third-order low-pass, thesis eq. 2.26")):
+    register(InnerController(name=_name, description=_text, init=force.init_state,
+                             step=_step, pack=_pack_inner, make_state=force.make_state))
+
+for _name, _step, _text, _mech in (
+        ("feedforward_pd", motion.feedforward_pd_step,
+         "inverse-dynamics feedforward + PD in joint space, eq. 4.37", "full"),
+        ("indi", motion.indi_step, "joint-space INDI, eq. 5.9 and 5.26", "legless"),
+        ("computed_torque", motion.computed_torque_step,
+         "Cartesian computed torque, eq. 2.12–2.13", "full")):
+    register(OuterController(name=_name, description=_text, init=motion.init_state,
+                             step=_step, pack=_pack_outer, make_state=motion.make_state,
+                             mechanics=_mech))

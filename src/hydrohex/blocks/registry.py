@@ -1,0 +1,239 @@
+"""Block specs, the registries, and the one place where a block's name is resolved.
+
+A block is a spec object (:class:`Valve`, :class:`Line`, :class:`Actuator`,
+:class:`InnerController`, :class:`OuterController`) that holds its compiled functions and
+its Python hooks (pack, initial state). Every kind has a registry; a scenario names a block
+by its registered name, by ``"module:attribute"`` (a spec in a user's module, imported on
+first use) or by the spec object itself. :func:`resolve` turns any of these into the spec
+— and is the only function in hydrohex that looks a block up.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from hydrohex.core import stable_identity
+
+
+class BlockError(ValueError):
+    """A block that cannot be used: unknown name, or a spec that breaks its protocol."""
+
+
+#: The arguments of every compiled function of each kind, in order (the protocol).
+SIGNATURES: dict[str, dict[str, tuple[str, ...]]] = {
+    "valve": {"derivatives": ("x", "o", "u", "p_s", "p_t", "params", "dx"),
+              "spool_position": ("x", "o", "u", "params")},
+    "line": {"inlet_pressure": ("x", "o", "p_out", "params"),
+             "derivatives": ("x", "o", "p_out", "phi_in", "params", "dx"),
+             "outlet_flow": ("x", "o", "phi_in", "params")},
+    "inner_controller": {"init": ("state", "measurement", "force_ref", "params"),
+                         "step": ("state", "measurement", "force_ref", "qd_ref", "params",
+                                  "out", "diag")},
+    "outer_controller": {"init": ("state", "measurement", "reference", "params"),
+                         "step": ("state", "measurement", "reference", "params", "work",
+                                  "out")},
+}
+
+
+def _check_kernel(kind: str, name: str, role: str, fn) -> None:
+    expected = SIGNATURES[kind][role]
+    py_func = getattr(fn, "py_func", None)
+    if py_func is None or not callable(getattr(fn, "compile", None)):
+        raise BlockError(f"{kind} {name!r}: {role} must be a numba.njit function "
+                         f"({', '.join(expected)}), got {type(fn).__name__}")
+    params = list(inspect.signature(py_func).parameters.values())
+    if any(p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD) for p in params) \
+            or len(params) != len(expected):
+        got = ", ".join(p.name for p in params)
+        raise BlockError(f"{kind} {name!r}: {role} must take {len(expected)} arguments "
+                         f"({', '.join(expected)}), got ({got})")
+    stable_identity(fn)
+
+
+@dataclass(frozen=True)
+class _Spec:
+    name: str
+    description: str = ""
+
+    kind = ""
+
+    def _kernels(self) -> dict[str, Any]:
+        return {role: getattr(self, role) for role in SIGNATURES.get(self.kind, {})}
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.name, str) and self.name.isidentifier()):
+            raise BlockError(f"{self.kind} name {self.name!r}: must be an identifier")
+        for role, fn in self._kernels().items():
+            _check_kernel(self.kind, self.name, role, fn)
+
+
+@dataclass(frozen=True)
+class Valve(_Spec):
+    """A servo-valve block: per leg, ``n_states`` states from offset ``o`` of the valves'
+    state vector; input the normalised command u, output the main-spool position x_m.
+
+    ``pack(machine) -> params`` builds its compiled parameters from the machine's TOML
+    sections (``sections`` names them, for the error when one is missing);
+    ``null_state(params, p_s, p_t) -> array`` its equilibrium at u = 0.
+    """
+
+    derivatives: Any = None
+    spool_position: Any = None
+    n_states: int = 0
+    pack: Callable = None
+    null_state: Callable | None = None
+    sections: tuple[str, ...] = ()
+
+    kind = "valve"
+
+
+@dataclass(frozen=True)
+class Line(_Spec):
+    """A transmission line between a valve port and a chamber, states from offset ``o``.
+
+    ``pack(machine, n_modes) -> (params, n_states, chamber_volume_m3)`` (the volume a
+    truncated model leaves to the chamber); ``initial_state(params, p, n_states) -> array``
+    the line at rest at pressure p.
+    """
+
+    inlet_pressure: Any = None
+    derivatives: Any = None
+    outlet_flow: Any = None
+    pack: Callable = None
+    initial_state: Callable | None = None
+    sections: tuple[str, ...] = ()
+
+    kind = "line"
+
+
+@dataclass(frozen=True)
+class Actuator(_Spec):
+    """A leg set (all six legs): ``legs`` its :class:`~hydrohex.simulation.kernels.LegSet`;
+    ``hydraulic`` whether it has valves, lines and chambers (and takes a valve command)."""
+
+    legs: Any = None
+    hydraulic: bool = False
+
+    kind = "actuator"
+
+
+@dataclass(frozen=True)
+class InnerController(_Spec):
+    """An inner (force) controller at the inner period, for all six legs.
+
+    Compiled: ``init(state, measurement, force_ref, params)`` and
+    ``step(state, measurement, force_ref, qd_ref, params, out, diag)`` (see
+    :mod:`hydrohex.control.force` for the measurement; ``out`` the six normalised valve
+    commands, ``diag`` six values the run records as ``pseudo_control``).
+    Python: ``pack(scenario, settings) -> params`` (from the controllers' belief, never the
+    plant), ``make_state(params) -> state`` (arrays, NamedTuples of arrays); ``settings`` a
+    dataclass type whose instance the scenario's ``block_settings[name]`` holds (None: the
+    block takes none). ``actuators``: the leg sets it can drive.
+    """
+
+    init: Any = None
+    step: Any = None
+    pack: Callable = None
+    make_state: Callable = None
+    settings: type | None = None
+    actuators: tuple[str, ...] = ("hydraulic",)
+
+    kind = "inner_controller"
+
+
+@dataclass(frozen=True)
+class OuterController(_Spec):
+    """An outer (motion) controller at the outer period.
+
+    Compiled: ``init(state, measurement, reference, params)`` and
+    ``step(state, measurement, reference, params, work, out)`` (see
+    :mod:`hydrohex.control.motion`: ``reference`` 36 values, ``out`` six force references,
+    ``work`` a mechanics scratch record). Python: ``pack(scenario, settings)``,
+    ``make_state(params)``, ``settings`` as for :class:`InnerController`;
+    ``mechanics`` the belief's default model, ``"full"`` or ``"legless"``.
+    """
+
+    init: Any = None
+    step: Any = None
+    pack: Callable = None
+    make_state: Callable = None
+    settings: type | None = None
+    mechanics: str = "full"
+
+    kind = "outer_controller"
+
+
+SPEC_TYPES = {cls.kind: cls for cls in (Valve, Line, Actuator, InnerController,
+                                        OuterController)}
+
+
+@dataclass
+class Registry:
+    """The blocks of one kind, by name."""
+
+    kind: str
+    entries: dict[str, Any] = field(default_factory=dict)
+
+    def add(self, spec) -> None:
+        if not isinstance(spec, SPEC_TYPES[self.kind]):
+            raise BlockError(f"{self.kind}: {spec!r} is not a {SPEC_TYPES[self.kind].__name__}")
+        self.entries[spec.name] = spec
+
+    def names(self) -> list[str]:
+        return sorted(self.entries)
+
+
+REGISTRIES: dict[str, Registry] = {kind: Registry(kind) for kind in SPEC_TYPES}
+
+
+def register(spec):
+    """Add a block (a spec object) to its kind's registry, so scenarios can name it."""
+    kind = getattr(spec, "kind", None)
+    if kind not in REGISTRIES:
+        raise BlockError(f"register: {spec!r} is not a block spec (Valve, Line, Actuator, "
+                         "InnerController, OuterController)")
+    REGISTRIES[kind].add(spec)
+    return spec
+
+
+def names(kind: str) -> list[str]:
+    """The registered names of a kind (for help texts and errors)."""
+    return REGISTRIES[kind].names()
+
+
+def _load(kind: str, ref: str):
+    module_name, _, attr = ref.partition(":")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise BlockError(f"{kind} = {ref!r}: cannot import module {module_name!r} ({exc})") \
+            from None
+    if not hasattr(module, attr):
+        raise BlockError(f"{kind} = {ref!r}: module {module_name!r} has no {attr!r}")
+    return getattr(module, attr)
+
+
+def resolve(kind: str, value):
+    """The spec of block ``kind`` named by ``value`` (a name, ``"module:attr"`` or a spec)."""
+    registry = REGISTRIES[kind]
+    spec = value
+    if isinstance(value, str):
+        if ":" in value:
+            spec = _load(kind, value)
+        elif value in registry.entries:
+            return registry.entries[value]
+        else:
+            raise BlockError(f"{kind} = {value!r}: unknown; valid: "
+                             f"{', '.join(registry.names())} (or 'module:attribute')")
+    if not isinstance(spec, SPEC_TYPES[kind]):
+        raise BlockError(f"{kind} = {value!r}: not a {SPEC_TYPES[kind].__name__} spec")
+    return spec
+
+
+def block_name(kind: str, value) -> str:
+    """The name a result records for a block."""
+    return resolve(kind, value).name
