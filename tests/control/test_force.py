@@ -362,7 +362,7 @@ def test_pid_kernel_is_the_discretised_eq_2_26(belief):
     force.init_state(state, meas, np.zeros(6), p)
     n = 500  # 0.1 s, 63 filter time constants of 1.6 ms
     for _ in range(n):
-        force.pid_step(state, meas, force_ref, np.zeros(6), p, out)
+        force.pid_step(state, meas, force_ref, np.zeros(6), p, out, np.zeros(6))
     t = n * period
     lag = 3 / (2 * np.pi * 100.0)  # the filter's delay for a ramp: 3/ω_0
     expected = 2e-5 * 1000 + 1e-4 * 1000 * (t - lag)

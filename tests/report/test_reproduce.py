@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import re
 import time
+from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from hydrohex.experiments import EXPERIMENTS
@@ -38,3 +40,17 @@ def test_quick_reproduce_covers_every_experiment_with_computed_verdicts(tmp_path
     assert differ == {("F6", "INDI equivalent to n"), ("O1", "max z error 0.88 mm "),
                       ("O3", "dual INDI 0.42 mm no"), ("F9", "INDI 2.5 % max force"),
                       ("S5", "mass offsets −30 … +")}
+
+    # the reproduction's metrics are those of the engine before the open-blocks redesign
+    # (main at 0564b74, its own quick reproduce), to 1e-9 relative: the redesign moved no
+    # figure (sensor quantisation would turn any last-bit change into another noise draw)
+    golden = pd.read_csv(GOLDEN).set_index("run_id").sort_index()
+    ours = table.set_index("run_id").sort_index()
+    assert list(ours.index) == list(golden.index)
+    assert (ours.status == golden.status).all()
+    for column in golden.columns.drop(["experiment", "level", "repetition", "status"]):
+        np.testing.assert_allclose(ours[column].astype(float), golden[column].astype(float),
+                                   rtol=1e-9, atol=0, err_msg=column)
+
+
+GOLDEN = Path(__file__).resolve().parents[1] / "data" / "golden_quick_metrics.csv"

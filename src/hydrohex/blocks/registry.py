@@ -10,10 +10,14 @@ first use) or by the spec object itself. :func:`resolve` turns any of these into
 
 from __future__ import annotations
 
+import hashlib
 import importlib
+import importlib.util
 import inspect
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from hydrohex.core import stable_identity
@@ -205,25 +209,52 @@ def names(kind: str) -> list[str]:
     return REGISTRIES[kind].names()
 
 
-def _load(kind: str, ref: str):
-    module_name, _, attr = ref.partition(":")
+def _import_file(kind: str, ref: str, path: Path):
+    """Import a user's block file once (its folder is put on sys.path for its own imports)."""
+    path = path.resolve()
+    if not path.is_file():
+        raise BlockError(f"{kind} = {ref!r}: no file {path}")
+    name = f"hydrohex_user_{path.stem}_{hashlib.sha1(str(path).encode()).hexdigest()[:8]}"
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
     try:
-        module = importlib.import_module(module_name)
-    except ImportError as exc:
-        raise BlockError(f"{kind} = {ref!r}: cannot import module {module_name!r} ({exc})") \
-            from None
+        spec.loader.exec_module(module)
+    except Exception as exc:
+        del sys.modules[name]
+        raise BlockError(f"{kind} = {ref!r}: importing {path.name} failed: "
+                         f"{type(exc).__name__}: {exc}") from None
+    return module
+
+
+def _load(kind: str, ref: str, base: Path | None = None):
+    module_name, _, attr = ref.rpartition(":")
+    if module_name.endswith(".py"):
+        path = Path(module_name)
+        module = _import_file(kind, ref, path if path.is_absolute() or base is None
+                              else base / path)
+    else:
+        try:
+            module = importlib.import_module(module_name)
+        except ImportError as exc:
+            raise BlockError(f"{kind} = {ref!r}: cannot import module {module_name!r} "
+                             f"({exc})") from None
     if not hasattr(module, attr):
         raise BlockError(f"{kind} = {ref!r}: module {module_name!r} has no {attr!r}")
     return getattr(module, attr)
 
 
-def resolve(kind: str, value):
-    """The spec of block ``kind`` named by ``value`` (a name, ``"module:attr"`` or a spec)."""
+def resolve(kind: str, value, base: Path | None = None):
+    """The spec of block ``kind`` named by ``value``: a registered name, ``"module:attr"``,
+    ``"path/to/file.py:attr"`` (relative to ``base``, default the working folder) or a
+    spec object."""
     registry = REGISTRIES[kind]
     spec = value
     if isinstance(value, str):
         if ":" in value:
-            spec = _load(kind, value)
+            spec = _load(kind, value, base)
         elif value in registry.entries:
             return registry.entries[value]
         else:

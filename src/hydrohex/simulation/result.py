@@ -97,6 +97,10 @@ def build_dataset(scn, times: np.ndarray, record: np.ndarray, ref_mech,
         value = getattr(scn, f.name)
         if isinstance(value, str | int | float):
             attrs[f.name] = value
+    from hydrohex import blocks
+
+    for kind in blocks.kinds():  # a user's block by its name, not its spec object
+        attrs[kind] = blocks.block_name(kind, getattr(scn, kind))
     attrs["end_s"] = scn.end_s
     attrs.update(substeps or {})
     attrs["belief_differs_from_plant"] = int(scn.belief != scn.machine)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from dataclasses import dataclass, field
@@ -267,9 +268,23 @@ def assemble(scn: Scenario) -> Assembly:
     _checked(inner_spec, sk.start_inner, x, pl, w, inner, inner_state, inner_params)
     _checked(outer_spec, sk.start_outer, x, pl, w, outer, outer_state, outer_params,
              reference[0])
+    out = np.zeros(6)
+    _checked(outer_spec, outer_spec.step, copy.deepcopy(outer_state), w.measurement.copy(),
+             reference[0].copy(), outer_params, copy.deepcopy(w.ctrl), out)
+    _finite(outer_spec, out, "force reference")
+    _checked(inner_spec, inner_spec.step, copy.deepcopy(inner_state),
+             w.inner_measurement.copy(), out, reference[0, 24:30].copy(), inner_params,
+             out.copy(), np.zeros(6))
     return Assembly(scn, pl, x, w, substeps, jt, reference, ref_mech, inner, inner_params,
                     inner_state, outer, outer_params, outer_state, n_steps, outer_every,
                     inner_every, record_every)
+
+
+def _finite(spec, out: np.ndarray, what: str) -> None:
+    bad = np.flatnonzero(~np.isfinite(out))
+    if bad.size:
+        raise blocks.BlockError(f"{spec.kind} {spec.name!r}: its first step gave a non-finite "
+                                f"{what} (leg {bad[0] + 1}: {out[bad[0]]})")
 
 
 def _checked(spec, fn, *args):
