@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import sys
 from pathlib import Path
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -12,6 +13,7 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 def _load(name):
     spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # dataclasses look their module up
     spec.loader.exec_module(module)
     return module
 
@@ -46,3 +48,40 @@ def test_sweep_on_dask_example_runs_all_s4_runs_in_the_cluster(tmp_path):
     assert (tmp_path / "sweep" / "metrics.parquet").exists()
     err = rows.set_index("level").force_error_between_steps
     assert err["α = 0.45"] > 10 * err["α = 1.0"]  # the unstable side of α = 0.5
+
+
+def test_custom_inner_controller_example_tracks_force_beside_cdp_and_indi(tmp_path):
+    errors = _load("custom_inner_controller").main(["--duration", "4", "--output",
+                                                    str(tmp_path / "fig.png")])
+    assert (tmp_path / "fig.png").stat().st_size > 10_000
+    # the user's PI loop is a real force controller: within 3x of CdP's error
+    # (the same feedforward, no √(1 − P_L/P_s) correction), and INDI beats both
+    assert errors["PI (this file)"] < 3 * errors["CdP"]
+    assert errors["INDI"] < errors["PI (this file)"]
+
+
+def test_custom_outer_controller_example_lags_without_inertia_feedforward(tmp_path):
+    errors = _load("custom_outer_controller").main(["--duration", "4", "--output",
+                                                    str(tmp_path / "fig.png")])
+    assert (tmp_path / "fig.png").stat().st_size > 10_000
+    pd_error, ff_error = errors["gravity PD (this file)"], errors["feedforward + PD"]
+    # without the reference's inertia forces the PD loop carries them as error:
+    # M q̈_d / K_P ~ 4000 kg · 0.2 m (2π/5 s)² / 6 legs / 8e5 N/m ≈ 0.1 mm at the least
+    assert pd_error > 5 * ff_error
+    assert 5e-5 < pd_error < 5e-3
+
+
+def test_custom_valve_example_runs_the_users_valve_in_the_hydraulic_plant(tmp_path):
+    errors = _load("custom_valve").main(["--duration", "2", "--output",
+                                         str(tmp_path / "fig.png")])
+    assert (tmp_path / "fig.png").stat().st_size > 10_000
+    first, second = errors["first order (this file)"], errors["second order (built in)"]
+    # a first-order valve of similar bandwidth tracks as well as the built-in one
+    assert 0.3 < first / second < 3
+
+
+def test_steppable_plant_example_reproduces_the_engine_exactly(tmp_path):
+    diff = _load("steppable_plant").main(["--duration", "0.3", "--output",
+                                          str(tmp_path / "fig.png")])
+    assert (tmp_path / "fig.png").stat().st_size > 10_000
+    assert diff <= 1e-12

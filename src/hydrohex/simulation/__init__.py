@@ -7,9 +7,10 @@ simulating without waiting for them.
 from hydrohex.blocks import BlockError
 from hydrohex.simulation.calibration import Calibration, calibrate_valve_offsets
 from hydrohex.simulation.run import Scenario, SimulationError, simulate
+from hydrohex.simulation.steppable import Plant
 
-__all__ = ["BlockError", "Calibration", "Scenario", "SimulationError", "calibrate_valve_offsets",
-           "simulate", "tracking_metrics"]
+__all__ = ["BlockError", "Calibration", "Plant", "Scenario", "SimulationError",
+           "calibrate_valve_offsets", "simulate", "tracking_metrics"]
 
 
 def __getattr__(name: str):
