@@ -6,6 +6,8 @@ import importlib.util
 import os
 from pathlib import Path
 
+import numpy as np
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
@@ -46,3 +48,26 @@ def test_sweep_on_dask_example_runs_all_s4_runs_in_the_cluster(tmp_path):
     assert (tmp_path / "sweep" / "metrics.parquet").exists()
     err = rows.set_index("level").force_error_between_steps
     assert err["α = 0.45"] > 10 * err["α = 1.0"]  # the unstable side of α = 0.5
+
+
+def test_sampled_trajectory_example_runs_the_file_it_wrote(tmp_path):
+    example = _load("sampled_trajectory")
+    motion = tmp_path / "takeoff.csv"
+    result = example.main(["--duration", "4", "--motion-file", str(motion), "--output",
+                           str(tmp_path / "fig.png")])
+    assert (tmp_path / "fig.png").stat().st_size > 10_000
+    assert result["trajectory"].name == "takeoff"
+    assert "pitch_deg" in motion.read_text().splitlines()[0]
+    # the reference is the file's samples (written with six decimals: ±5e-7 in m and deg)
+    time_s, ref = result["time_s"], result["pose_ref"]
+    on_sample = np.isclose(time_s * 100, np.round(time_s * 100), rtol=0, atol=1e-9)
+    truth = example.takeoff_motion(time_s[on_sample])
+    assert abs(ref[on_sample, 0] - truth["x_m"]).max() <= 5e-7 + 1e-12
+    assert abs(ref[on_sample, 2] - truth["z_m"]).max() <= 5e-7 + 1e-12
+    assert abs(np.degrees(ref[on_sample, 4]) - truth["pitch_deg"]).max() <= 5e-7 + 1e-9
+    assert not ref[:, [1, 3, 5]].any()
+    # the platform followed it: surge and pitch errors below 1 % of their ranges
+    span = np.ptp(ref, axis=0)
+    assert span[0] > 0.29 and np.degrees(span[4]) > 5.0  # the onset and the tilt are in
+    assert result["max_error"]["x"] < 0.01 * span[0]
+    assert result["max_error"]["pitch"] < 0.01 * span[4]

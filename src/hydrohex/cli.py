@@ -111,13 +111,14 @@ def _build_parser() -> argparse.ArgumentParser:
 # ---------------------------------------------------------------------------- run
 
 def _settings(args: argparse.Namespace) -> dict:
-    from hydrohex.experiments.runs import check_settings
+    from hydrohex.experiments.runs import anchor_paths, check_settings
 
     if args.scenario is not None:
         try:
             settings = tomllib.loads(args.scenario.read_text())
         except tomllib.TOMLDecodeError as exc:
             raise ValueError(f"{args.scenario}: not valid TOML: {exc}") from None
+        settings = anchor_paths(settings, args.scenario.parent)  # a file beside the scenario
         where = str(args.scenario)
     else:
         settings, where = dict(FLAGSHIP), "scenario"

@@ -16,6 +16,12 @@ Profiles (thesis = Huang, TU Delft 2019):
 The periodic profiles share the lead-in of §4.5: rest at neutral, a C2 (quintic
 minimum-jerk) move to the manoeuvre's initial pose, a hold, and then the manoeuvre with a
 C2 ramp of its phase rate, so that the pose acceleration has no jumps anywhere.
+
+Sampled trajectories (a recorded or generated motion, interpolated C2) and their files
+live in :mod:`hydrohex.sampled_trajectories` and :mod:`hydrohex.trajectory_files`; their
+names are also importable from here: :class:`SampledTrajectory`,
+:func:`sampled_trajectory`, :func:`load_trajectory`, :func:`save_trajectory`,
+:class:`TrajectoryDataError`.
 """
 
 from __future__ import annotations
@@ -23,22 +29,49 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:  # imported on first use by __getattr__ below
+    from hydrohex.sampled_trajectories import (
+        SampledTrajectory,
+        TrajectoryDataError,
+        sampled_trajectory,
+    )
+    from hydrohex.trajectory_files import load_trajectory, save_trajectory
 
 __all__ = [
     "PROFILES",
     "HoldTrajectory",
     "LSPBTrajectory",
+    "SampledTrajectory",
     "SinusoidalTrajectory",
     "Trajectory",
+    "TrajectoryDataError",
     "hold",
+    "load_trajectory",
     "make_trajectory",
     "profile1",
     "profile2",
     "profile2_roll_pitch",
+    "sampled_trajectory",
+    "save_trajectory",
     "straight_line",
 ]
+
+_SAMPLED = {"SampledTrajectory": "sampled_trajectories", "TrajectoryDataError":
+            "sampled_trajectories", "sampled_trajectory": "sampled_trajectories",
+            "load_trajectory": "trajectory_files", "save_trajectory": "trajectory_files"}
+
+
+def __getattr__(name: str):
+    """The sampled-trajectory names, imported on first use (they need scipy and pandas)."""
+    if name in _SAMPLED:
+        import importlib
+
+        return getattr(importlib.import_module(f"hydrohex.{_SAMPLED[name]}"), name)
+    raise AttributeError(f"module 'hydrohex.trajectories' has no attribute {name!r}")
 
 Vec6 = tuple[float, float, float, float, float, float]
 Triple = tuple[np.ndarray, np.ndarray, np.ndarray]

@@ -24,6 +24,13 @@ Rig runs (``kind = "rig"``, thesis §2.4.3): ``controller``, ``flow_belief_scale
 ``period_s``, ``valve``, ``duration_s``, ``design_laps`` (the Chapter 2 valve),
 ``theoretical`` (the Chapter 2 INDI), ``alpha`` (Ĝ = α G).
 Eigenvalue runs (``kind = "mimo"``): ``mass_belief_scale``, ``cog_belief_offset_x_m``.
+
+Instead of ``profile`` an engine run may take ``trajectory``, a table
+``{file = "motion.csv", ...}``: the sampled trajectory that
+:func:`hydrohex.trajectory_files.load_trajectory` loads from the file, the table's other
+keys (``columns``, ``time_column``, ``use_derivatives``) passed on as its options. A
+relative path is taken from the current folder; the CLI takes it from the scenario file's
+folder (:func:`anchor_paths`).
 """
 
 from __future__ import annotations
@@ -59,6 +66,12 @@ SETTINGS: dict[str, str] = {
     "theoretical": _BOOL, "alpha": _POS,
 }
 
+# a sampled trajectory from a file instead of a profile: the table of the ``trajectory``
+# key holds the file and load_trajectory's options
+SETTINGS["trajectory"] = _DICT
+TRAJECTORY_KEYS: dict[str, str] = {"file": _STR, "columns": _DICT, "time_column": _STR,
+                                   "use_derivatives": _BOOL}
+
 
 def _type_ok(kind: str, value) -> bool:
     number = isinstance(value, int | float) and not isinstance(value, bool) \
@@ -87,7 +100,45 @@ def check_settings(settings: dict, where: str = "scenario") -> dict:
             ok = _type_ok(SETTINGS[key], value)
         if not ok:
             raise ValueError(f"{where}: {key} = {value!r}: must be {SETTINGS[key]}")
+    if "trajectory" in settings:
+        _check_trajectory_table(settings, where)
     return settings
+
+
+def _check_trajectory_table(settings: dict, where: str) -> None:
+    """The ``trajectory`` table: a file, the loader's options, and no profile beside it."""
+    table = settings["trajectory"]
+    both = [k for k in ("profile", "profile_kwargs") if k in settings]
+    if both:
+        raise ValueError(f"{where}: trajectory (a file) and {' and '.join(both)} are both "
+                         "given; give one of them")
+    for key, value in table.items():
+        if key not in TRAJECTORY_KEYS:
+            raise ValueError(f"{where}: trajectory: unknown key {key!r}; valid keys: "
+                             f"{', '.join(sorted(TRAJECTORY_KEYS))}")
+        ok = _type_ok(TRAJECTORY_KEYS[key], value)
+        if key == "columns":
+            ok = ok and all(isinstance(v, str) for v in value.values())
+        if not ok:
+            kind = "a table of texts" if key == "columns" else TRAJECTORY_KEYS[key]
+            raise ValueError(f"{where}: trajectory.{key} = {value!r}: must be {kind}")
+    if "file" not in table:
+        raise ValueError(f"{where}: trajectory = {table!r}: needs file = \"<path>\" (relative "
+                         "to the scenario file's folder)")
+
+
+def anchor_paths(settings: dict, folder) -> dict:
+    """A copy of ``settings`` whose relative ``trajectory.file`` is taken from ``folder``
+    (the folder of the scenario file that named it)."""
+    from pathlib import Path
+
+    table = settings.get("trajectory")
+    if not (isinstance(table, dict) and isinstance(table.get("file"), str)):
+        return settings
+    path = Path(table["file"]).expanduser()
+    if path.is_absolute():
+        return settings
+    return {**settings, "trajectory": {**table, "file": str(Path(folder) / path)}}
 
 
 def _sensors(machine: MachineParameters, s: dict) -> MachineParameters:
@@ -149,8 +200,12 @@ def build_scenario(settings: dict, machine: MachineParameters | None = None):
             scale = float(s["outer_smallest_eigenvalue"]) / lam
         kwargs["indi_motion"] = IndiMotionSettings(gain_scale=scale,
                                                    filter_hz=s.get("outer_filter_hz", 10.0))
-    trajectory = trajectories.make_trajectory(s.get("profile", "profile2"),
-                                              **s.get("profile_kwargs", {}))
+    if "trajectory" in s:
+        options = {k: v for k, v in s["trajectory"].items() if k != "file"}
+        trajectory = trajectories.load_trajectory(s["trajectory"]["file"], **options)
+    else:
+        trajectory = trajectories.make_trajectory(s.get("profile", "profile2"),
+                                                  **s.get("profile_kwargs", {}))
     return Scenario(machine=plant, belief=belief, trajectory=trajectory,
                     duration_s=s.get("duration_s"), actuator=s.get("actuator", "hydraulic"),
                     inner_controller=s.get("inner", "indi"),
