@@ -18,11 +18,14 @@ rate is exactly the derivative of the pose and the acceleration that of the rate
       acc  - f''   = -h^2 f''''/24 (2 - 12u + 12u^2)             (<= h^2 |f''''| / 12)
 
   with ``u`` the fraction of the sample interval; e.g. the 5 s, 0.2 m heave of profile 1
-  sampled at 100 Hz: 1.3e-11 m, 4e-9 m/s and 4e-6 m/s². Near a jump of the jerk the
-  acceleration error is first order in ``h`` instead. Interpolation does not filter:
-  white noise of standard deviation σ on the samples becomes about 1.6 σ/h on the rate and
-  4-6 σ/h² on the acceleration (0.1 mm at 100 Hz: ~6 m/s²), so smooth a noisy recording
-  (zero-phase) before, or give its rates and accelerations.
+  sampled at 100 Hz: 1.3e-11 m, 4e-9 m/s and 4e-6 m/s² (checked in
+  ``tests/test_trajectories_sampled.py``). The estimate needs a bounded fourth derivative;
+  over the whole of profile 1, the jerk jumps of its C² ramp included, the acceleration
+  error is 1.6e-5 m/s² at most at 100 Hz and 1.6e-7 m/s² at 1 kHz (at the ramp).
+  Interpolation does not filter: white noise of standard deviation σ on the samples
+  becomes about 1.6 σ/h on the rate and 4-6 σ/h² on the acceleration (0.1 mm at 100 Hz:
+  ~6 m/s²), so smooth a noisy recording (zero-phase) before, or give its rates and
+  accelerations.
 * **pose and rates** -- a quintic Hermite interpolant through the poses and the rates, its
   accelerations at the samples taken from a cubic spline through the rates: C², the given
   poses and rates matched exactly.
@@ -35,6 +38,12 @@ and acceleration. If the samples do not start and end at rest, the reference vel
 steps to zero there: let a motion file start and end at rest, or run no longer than its
 ``duration_s`` (the last sample time, the default duration of a run). The simulation
 starts at t = 0, so the first sample time must not be negative.
+
+Given rates are checked for gross consistency with the poses (and accelerations with the
+rates): their running integral must follow the change of the poses within half the larger
+of the two (or 1e-3 m or rad), which catches a wrong unit (deg/s for rad/s, mm/s for m/s)
+or sign, not a small mismatch such as the angular velocity given for the Euler-angle rates
+at small angles.
 
 Malformed samples raise :class:`TrajectoryDataError` (a
 :class:`hydrohex.mechanics.TrajectoryError`), one line naming the source, the column (in
