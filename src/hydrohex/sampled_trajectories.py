@@ -123,6 +123,11 @@ class SampledTrajectory(Trajectory):
         for name, value in (("time_s", t), ("pose", pose), ("pose_rate", rate),
                             ("pose_acc", acc)):
             object.__setattr__(self, name, value)
+        duration = self.duration_s
+        if not (isinstance(duration, int | float) and math.isfinite(duration) and duration > 0):
+            raise TrajectoryDataError(f"{where}: duration_s = {duration!r}: must be a positive "
+                                      "number of seconds (the last sample time by default)")
+        object.__setattr__(self, "duration_s", float(duration))
         object.__setattr__(self, "_interpolant", _interpolant(t, pose, rate, acc))
 
     @property
@@ -193,15 +198,11 @@ def sampled_trajectory(time_s, pose, pose_rate=None, pose_acc=None, *,
         beyond ±90°, a shape is wrong or given rates are grossly inconsistent with the
         poses (wrong unit or sign); the message names the column and the row.
     """
-    t = np.asarray(time_s, dtype=float)
-    if duration_s is None:
-        duration_s = float(t[-1]) if t.ndim == 1 and t.size else 0.0
-    if not (math.isfinite(duration_s) and duration_s > 0):
-        raise TrajectoryDataError(
-            f"{source or f'sampled trajectory {name!r}'}: duration_s = {duration_s!r}: must "
-            "be a positive number of seconds (the last sample time by default)")
-    return SampledTrajectory(name=name, duration_s=float(duration_s), time_s=time_s,
-                             pose=pose, pose_rate=pose_rate, pose_acc=pose_acc, source=source)
+    if duration_s is None:  # the last sample time; malformed times are refused below
+        t = np.asarray(time_s, dtype=float)
+        duration_s = float(t[-1]) if t.ndim == 1 and t.size else math.nan
+    return SampledTrajectory(name=name, duration_s=duration_s, time_s=time_s, pose=pose,
+                             pose_rate=pose_rate, pose_acc=pose_acc, source=source)
 
 
 # ---------------------------------------------------------------------------- checks
