@@ -1,71 +1,161 @@
-"""Compile time of a first run and start-up time of a cached run.
+"""Start-up of the flagship run: cold compile, cached start, and a copied source tree.
 
-Each figure is the wall time of a fresh Python process (``sys.executable``), so imports,
-numba's compilation or cache loading and the run itself are all in it:
+The flagship is what ``hydrohex run`` runs with no options (``hydrohex.cli.FLAGSHIP``):
+hydraulic legs, dual INDI (INDI inner loop, INDI outer loop), with feedforward + PD run
+beside it. Every figure is the wall time of a fresh Python process (``sys.executable``)
+with a private, initially empty compile cache root (``XDG_CACHE_HOME`` set to a temporary
+folder, ``NUMBA_CACHE_DIR`` unset), so interpreter start-up, imports, compiling or loading
+the kernels and the run itself are all in it:
 
-- ``first_start_s``: a 2 ms closed-loop simulation with an empty numba cache (a private
-  ``NUMBA_CACHE_DIR``): what the first ``hydrohex run`` after a fresh clone pays before it
-  simulates;
-- ``cached_start_s``: the same with the cache filled, measured to the moment the engine's
-  first chunk has run (interpreter start-up, imports and cache loading included; the
-  result's labelling with xarray comes after): how long a cached ``hydrohex run`` takes
-  to start simulating (target: within 3 s);
-- ``cached_cli_short_run_s``: the whole ``hydrohex run --duration 0.01`` (cached), with
-  forward kinematics of the record, the NetCDF file and the figure.
+- ``cold_cli_s``: ``hydrohex run --duration 0.05 --no-progress --output TMP`` with the
+  empty cache: what the first run on a machine costs (both outer loops, the NetCDF files
+  and the figure included). ``cold_functions_compiled``, ``cold_compile_s`` and
+  ``cold_slowest_functions`` are what numba reported compiling in that same process
+  (``hydrohex.compiling.record_compiles`` around ``hydrohex.cli.main``: numba's
+  ``numba:compile`` events; own time per function, without the functions it compiled);
+- ``cached_cli_s``: the same command again, cache filled (best of ``cached_cli_runs``);
+- ``cached_first_step_s``: from just before the process is started to the return of
+  ``simulate(build_scenario(FLAGSHIP's dual-INDI settings, duration_s=0.002))`` (the
+  CLI's own flagship settings, its first scenario; 10 plant steps): how long a cached run
+  takes to start simulating (target: within 3 s). It includes the run's set-up and the
+  labelling of its 2 ms result, which the engine's first step does not need; no engine
+  function is hooked, so it survives the engine's redesign;
+- ``copied_tree_cli_s``: the CLI command from a copy of ``src/hydrohex`` in another
+  folder with new modification times (``PYTHONPATH``), with the cache filled by the
+  original tree: a fresh clone of the same source. ``copied_tree_functions_compiled``
+  should be 0 (the cache is keyed on the sources' content, not their path or mtimes).
 
-Run ``uv run python -m benchmarks.startup``; writes ``benchmarks/results/startup.json``.
+The load average before and after is recorded: on a shared machine the figures are noisy.
+Run ``uv run python -m benchmarks.startup`` (about 5 min on 2 cores, nearly all of it the
+cold compile); writes ``benchmarks/results/startup.json``.
 """
 
 from __future__ import annotations
 
+import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 from benchmarks.common import write
 
-SNIPPET = """
-import time
-from hydrohex.simulation import Scenario, kernels, simulate
-chunk = kernels.run_chunk
-def first_chunk(*args):
-    out = chunk(*args)
-    if kernels.run_chunk is first_chunk:
-        print(time.time(), flush=True)
-        kernels.run_chunk = chunk
-    return out
-kernels.run_chunk = first_chunk
-simulate(Scenario(duration_s=0.002))
-"""
+DURATION_S = 0.05
+FIRST_STEP_S = 0.002
+CACHED_RUNS = 3
+SLOWEST = 12
+
+# Runs inside the measured process: the command (or the 2 ms simulation) under a quiet
+# compile record, then one JSON line with what numba compiled and when the work returned.
+CHILD = """
+import json, sys, time
+from hydrohex.compiling import record_compiles
+mode, report, argv = sys.argv[1], sys.argv[2], sys.argv[3:]
+with record_compiles() as record:
+    if mode == "cli":
+        from hydrohex import cli
+        code = cli.main(argv)
+    else:
+        from hydrohex.cli import FLAGSHIP
+        from hydrohex.experiments.runs import build_scenario
+        from hydrohex.simulation import simulate
+        settings = {k: v for k, v in FLAGSHIP.items() if k != "compare_with"}
+        simulate(build_scenario({**settings, "duration_s": float(argv[0])}))
+        code = 0
+done = time.time()
+import hydrohex
+with open(report, "w") as f:
+    json.dump({"returned_at": done, "code": code, "package": hydrohex.__file__,
+               "functions_compiled": record.count, "compile_s": record.seconds,
+               "compile_wall_s": record.wall_s, "slowest": record.times()[:SLOWEST]}, f)
+""".replace("SLOWEST", str(SLOWEST))
 
 
-def _timed(args: list[str], env: dict) -> float:
-    t0 = time.perf_counter()
-    subprocess.run(args, env=env, check=True, capture_output=True)
-    return time.perf_counter() - t0
+def _env(cache_home: Path, source_root: Path | None = None) -> dict:
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("NUMBA_CACHE_DIR", "NUMBA_CACHE_LOCATOR_CLASSES", "PYTHONPATH")}
+    env["XDG_CACHE_HOME"] = str(cache_home)
+    if source_root is not None:
+        env["PYTHONPATH"] = str(source_root)
+    return env
 
 
-def _time_to_first_chunk(env: dict) -> float:
-    t0 = time.time()
-    res = subprocess.run([sys.executable, "-c", SNIPPET], env=env, check=True,
-                         capture_output=True, text=True)
-    return float(res.stdout.split()[0]) - t0
+def _measure(mode: str, args: list[str], env: dict, work: Path) -> dict:
+    """Wall time of one fresh process, and the child's report."""
+    report = work / "report.json"
+    t0_wall, t0 = time.time(), time.perf_counter()
+    subprocess.run([sys.executable, "-c", CHILD, mode, str(report), *args], env=env,
+                   cwd=work, check=True, capture_output=True)
+    wall = time.perf_counter() - t0
+    child = json.loads(report.read_text())
+    child["wall_s"] = wall
+    child["to_return_s"] = child["returned_at"] - t0_wall
+    return child
+
+
+def _copy_sources(dest: Path) -> Path:
+    """``src/hydrohex`` copied under ``dest``, every file's mtime moved an hour on."""
+    import hydrohex
+
+    target = dest / "hydrohex"
+    shutil.copytree(Path(hydrohex.__file__).resolve().parent, target,
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    later = time.time() + 3600
+    for dirpath, _, filenames in os.walk(target):
+        for name in filenames:
+            os.utime(Path(dirpath) / name, (later, later))
+    return dest
 
 
 def main() -> dict:
-    with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as out:
-        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
-        first = _time_to_first_chunk(env)
-        cached = min(_time_to_first_chunk(env) for _ in range(3))
-        cli = min(_timed([sys.executable, "-m", "hydrohex.cli", "run", "--duration", "0.01",
-                          "--no-progress", "--output", out], env) for _ in range(2))
-    result = {"first_start_s": first, "cached_start_s": cached,
-              "cached_cli_short_run_s": cli}
+    load_before = os.getloadavg()
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        cache, work, out = tmp / "cache", tmp / "work", tmp / "out"
+        for d in (cache, work):
+            d.mkdir()
+        cli = ["run", "--duration", str(DURATION_S), "--no-progress", "--output", str(out)]
+        env = _env(cache)
+
+        print("cold flagship run (empty cache; minutes) …", flush=True)
+        cold = _measure("cli", cli, env, work)
+        cached = [_measure("cli", cli, env, work) for _ in range(CACHED_RUNS)]
+        first = [_measure("first_step", [str(FIRST_STEP_S)], env, work)
+                 for _ in range(CACHED_RUNS)]
+        copy = _copy_sources(tmp / "clone")
+        copied = _measure("cli", cli, _env(cache, copy), work)
+        assert Path(copied["package"]).resolve().is_relative_to(copy.resolve())
+
+    result = {
+        "scenario": "hydrohex run (cli.FLAGSHIP): profile2_roll_pitch, hydraulic legs, "
+                    "INDI inner + INDI outer, feedforward + PD beside it",
+        "command": "hydrohex " + " ".join([*cli[:-1], "TMP"]),
+        "cold_cli_s": cold["wall_s"],
+        "cold_functions_compiled": cold["functions_compiled"],
+        "cold_compile_s": cold["compile_s"],
+        "cold_slowest_functions": [[name, round(s, 2)] for name, s in cold["slowest"]],
+        "cached_cli_s": min(r["wall_s"] for r in cached),
+        "cached_cli_runs": [r["wall_s"] for r in cached],
+        "cached_functions_compiled": max(r["functions_compiled"] for r in cached),
+        "cached_first_step_s": min(r["to_return_s"] for r in first),
+        "cached_first_step_runs": [r["to_return_s"] for r in first],
+        "first_step_duration_s": FIRST_STEP_S,
+        "copied_tree_cli_s": copied["wall_s"],
+        "copied_tree_functions_compiled": copied["functions_compiled"],
+        "load_average_before_after": [round(load_before[0], 2),
+                                      round(os.getloadavg()[0], 2)],
+    }
     path = write("startup", result)
-    for key, value in result.items():
-        print(f"{key:28s} {value:.2f} s")
+    for key in ("cold_cli_s", "cold_functions_compiled", "cold_compile_s", "cached_cli_s",
+                "cached_functions_compiled", "cached_first_step_s", "copied_tree_cli_s",
+                "copied_tree_functions_compiled"):
+        print(f"{key:32s} {result[key]:.2f}")
+    print("slowest to compile (own time):")
+    for name, seconds in result["cold_slowest_functions"]:
+        print(f"  {seconds:7.2f} s  {name[:100]}")
     print(f"wrote {path}")
     return result
 
