@@ -97,7 +97,7 @@ def main(argv: list[str] | None = None) -> dict:
     srs = load_parameters("srs")
     scale = srs.actuator.piston_area_m2 * (srs.supply.supply_pressure_pa
                                            - srs.supply.return_pressure_pa)
-    start = min(15.0, 0.5 * args.duration)
+    start = 15.0 if args.duration > 16.0 else 0.5 * args.duration  # profile 2 circles from 15 s
     errors, traces = {}, {}
     for name, ctrl in (("PI (this file)", PI_PRESSURE), ("CdP", "cdp"), ("INDI", "indi")):
         ds = simulate(Scenario(machine=srs, actuator="hydraulic", inner_controller=ctrl,
@@ -108,7 +108,7 @@ def main(argv: list[str] | None = None) -> dict:
         print(f"{name:15s} RMS force error {errors[name]:.4f} of A_p P_s")
     fig, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
     for name, tr in traces.items():
-        ax.plot(tr.time, tr, lw=0.8, label=f"{name} (RMS {errors[name]:.4f})")
+        ax.plot(tr.time, tr, lw=0.8, label=f"{name} (RMS of the six legs {errors[name]:.4f})")
     ax.set_xlabel("time (s)")
     ax.set_ylabel(r"leg 1: $(F - F_\mathrm{ref}) / (A_p P_s)$")
     ax.grid(alpha=0.3)

@@ -79,7 +79,7 @@ def main(argv: list[str] | None = None) -> dict:
     errors, traces = {}, {}
     for name, ctrl in (("gravity PD (this file)", GRAVITY_PD),
                        ("feedforward + PD", "feedforward_pd")):
-        ds = simulate(Scenario(machine=srs, trajectory=trajectories.profile1(),
+        ds = simulate(Scenario(machine=srs, trajectory=trajectories.profile1(lead_in=False),
                                outer_controller=ctrl, duration_s=args.duration))
         e = (ds.jack_length - ds.jack_length_ref).isel(leg=0)
         errors[name] = float(np.abs(ds.jack_length - ds.jack_length_ref).max())

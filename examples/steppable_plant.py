@@ -63,7 +63,7 @@ def main(argv: list[str] | None = None) -> float:
     parser.add_argument("--duration", type=float, default=1.0, help="simulated time (s)")
     parser.add_argument("--output", default="steppable_plant.png", help="figure file")
     args = parser.parse_args(argv)
-    scn = Scenario(trajectory=trajectories.profile2(), actuator="hydraulic",
+    scn = Scenario(trajectory=trajectories.profile1(lead_in=False), actuator="hydraulic",
                    inner_controller="pressure_p", outer_controller="feedforward_pd",
                    duration_s=args.duration)
     t0 = time.perf_counter()

@@ -53,13 +53,15 @@ def test_sweep_on_dask_example_runs_all_s4_runs_in_the_cluster(tmp_path):
 
 
 def test_custom_inner_controller_example_tracks_force_beside_cdp_and_indi(tmp_path):
-    errors = _load("custom_inner_controller").main(["--duration", "4", "--output",
+    errors = _load("custom_inner_controller").main(["--duration", "18", "--output",
                                                     str(tmp_path / "fig.png")])
     assert (tmp_path / "fig.png").stat().st_size > 10_000
-    # the user's PI loop is a real force controller: within 3x of CdP's error
-    # (the same feedforward, no √(1 − P_L/P_s) correction), and INDI beats both
-    assert errors["PI (this file)"] < 3 * errors["CdP"]
-    assert errors["INDI"] < errors["PI (this file)"]
+    # CdP's error on the SRS is mostly the stationary offset of the valve's manufacturing
+    # laps (README: with four equal laps CdP and INDI are within 10 %); the PI loop has the
+    # same velocity feedforward and integrates that offset away, so it must beat CdP, and
+    # stay within a factor 2 of INDI (which measures the offset's effect instead)
+    assert errors["PI (this file)"] < 0.5 * errors["CdP"]
+    assert errors["PI (this file)"] < 2 * errors["INDI"]
 
 
 def test_custom_outer_controller_example_lags_without_inertia_feedforward(tmp_path):

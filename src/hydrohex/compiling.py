@@ -37,6 +37,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import os
+import pickle
 import re
 import sys
 import threading
@@ -204,6 +205,67 @@ class ContentCacheLocator(caching._CacheLocator):
         return self
 
 
+# ------------------------------------------------------------------ users' blocks
+
+#: Modules whose types may appear in a cached signature of the package's kernels.
+_OWN_MODULES = ("hydrohex.", "numpy", "builtins", "collections", "typing")
+
+
+def _foreign_module(ty) -> str | None:
+    """The module of a user's function or NamedTuple inside the numba type ``ty``, if any."""
+    from numba.core import types
+
+    if isinstance(ty, types.Dispatcher):
+        module = ty.dispatcher.py_func.__module__
+        return None if module.startswith(_OWN_MODULES) else module
+    if isinstance(ty, types.BaseNamedTuple):
+        module = ty.instance_class.__module__
+        if not module.startswith(_OWN_MODULES):
+            return module
+    if isinstance(ty, types.BaseTuple):
+        for inner in ty.types:
+            found = _foreign_module(inner)
+            if found:
+                return found
+    return None
+
+
+def _install_cache_policy() -> None:
+    """Keep users' blocks out of the package's cache, and survive an index that cannot be read.
+
+    A kernel of the package compiled for a user's block (a controller in the user's file,
+    passed to the engine) has that block's function and parameter types in its signature;
+    numba's cache index pickles them by reference to the user's module, so any later
+    process that cannot import that module (another folder, the file renamed) would fail
+    to read the engine's index at all. Such specialisations are therefore compiled in
+    every process and never written to the package's cache (the user's own functions are
+    cached by numba as usual, next to their file). An index that does not unpickle (one
+    written before this policy, or by another version) counts as empty.
+    """
+    impl = getattr(caching, "CompileResultCacheImpl", None)
+    if impl is None or getattr(impl.check_cachable, "_hydrohex", False):
+        return
+    original = impl.check_cachable
+
+    def check_cachable(self, cres):
+        if isinstance(self._locator, ContentCacheLocator) and any(
+                _foreign_module(t) for t in cres.signature.args):
+            return False
+        return original(self, cres)
+
+    check_cachable._hydrohex = True
+    impl.check_cachable = check_cachable
+    load_index = caching.IndexDataCacheFile._load_index
+
+    def robust_load_index(self):
+        try:
+            return load_index(self)
+        except (ImportError, AttributeError, EOFError, pickle.UnpicklingError, TypeError):
+            return {}
+
+    caching.IndexDataCacheFile._load_index = robust_load_index
+
+
 def _locator_list() -> list:
     impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # older numba: private
     return impl._locator_classes
@@ -230,6 +292,7 @@ def configure_cache() -> Path | None:
     for cls in [c for c in classes if c.__name__ == ContentCacheLocator.__name__]:
         classes.remove(cls)  # a copy from an earlier import of the package
     classes.insert(0, ContentCacheLocator)  # in place: subclasses share the list
+    _install_cache_policy()
     _prune(root, keep=folder)
     return folder
 
@@ -336,14 +399,14 @@ class _CompileListener(event.Listener):
 class _Notice:
     """The line on stderr: a live status on a terminal, else a line at start and end."""
 
-    def __init__(self, what: str, record: CompileRecord, stream: TextIO):
-        self.what, self.record, self.stream = what, record, stream
+    def __init__(self, what: str, record: CompileRecord, stream: TextIO,
+                 note: str = "first run only; cached afterwards"):
+        self.what, self.record, self.stream, self.note = what, record, stream, note
         self.status = None
         self.shown = False
 
     def __rich__(self) -> str:
-        return (f"compiling {self.what} (first run only; cached afterwards) … "
-                f"{self._totals(self.record.elapsed())}")
+        return f"compiling {self.what} ({self.note}) … {self._totals(self.record.elapsed())}"
 
     def _totals(self, seconds: float) -> str:
         n = self.record.count
@@ -363,8 +426,7 @@ class _Notice:
                 return
         except Exception:  # no rich, or another live display on this console
             self.status = None
-        print(f"compiling {self.what} (first run only; cached afterwards) …",
-              file=self.stream, flush=True)
+        print(f"compiling {self.what} ({self.note}) …", file=self.stream, flush=True)
 
     def close(self) -> None:
         if not self.shown:
@@ -380,8 +442,9 @@ _last_record: CompileRecord | None = None
 
 
 @contextlib.contextmanager
-def compile_notice(what: str, enabled: bool = True,
-                   stream: TextIO | None = None) -> Iterator[CompileRecord]:
+def compile_notice(what: str, enabled: bool = True, stream: TextIO | None = None,
+                   note: str = "first run only; cached afterwards"
+                   ) -> Iterator[CompileRecord]:
     """Tell the user, on stderr, when numba compiles inside the block; record what it compiled.
 
     Parameters
@@ -410,7 +473,7 @@ def compile_notice(what: str, enabled: bool = True,
     record = CompileRecord()
     notice = None
     if enabled and not getattr(_active, "notice", False):
-        notice = _Notice(what, record, stream if stream is not None else sys.stderr)
+        notice = _Notice(what, record, stream if stream is not None else sys.stderr, note)
         _active.notice = True
     listener = _CompileListener(record, notice.changed if notice is not None else None)
     try:

@@ -15,8 +15,9 @@ from numba.core import types
 
 from hydrohex import blocks, trajectories
 from hydrohex.mechanics import inverse_dynamics
-from hydrohex.parameters import ParameterError, load_parameters, pack_mechanics
+from hydrohex.parameters import load_parameters, pack_mechanics
 from hydrohex.simulation import Scenario, simulate
+from hydrohex.simulation.rig import with_design_laps
 from hydrohex.simulation.run import assemble
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -30,21 +31,28 @@ def _example(name):
     return module
 
 
-for _module, _attr in (("custom_inner_controller", "PI_PRESSURE"),
-                       ("custom_outer_controller", "GRAVITY_PD"),
-                       ("custom_valve", "FIRST_ORDER")):
-    blocks.register(getattr(_example(_module), _attr))
+#: the examples' user blocks, checked beside the registered ones (not registered: the
+#: other tests see the built-in registries only)
+USER_BLOCKS = [getattr(_example(module), attr) for module, attr in (
+    ("custom_inner_controller", "PI_PRESSURE"), ("custom_outer_controller", "GRAVITY_PD"),
+    ("custom_valve", "FIRST_ORDER"))]
 
 SRS = load_parameters("srs")
 P_S, P_T = SRS.supply.supply_pressure_pa, SRS.supply.return_pressure_pa
+# exact sensors and the valve's design laps (no manufacturing errors): an equilibrium is
+# then exactly one, not one up to a quantisation step or a lap's null flow
+EXACT = dataclasses.replace(with_design_laps(SRS), sensors=dataclasses.replace(
+    SRS.sensors, load_pressure_noise_variance=0.0, load_pressure_quantisation_pa=0.0,
+    jack_position_quantisation_m=0.0))
 
 
 def _entries(kind):
-    return [blocks.REGISTRIES[kind].entries[n] for n in blocks.names(kind)]
+    return [blocks.REGISTRIES[kind].entries[n] for n in blocks.names(kind)] \
+        + [b for b in USER_BLOCKS if b.kind == kind]
 
 
 def _ids(kind):
-    return blocks.names(kind)
+    return [b.name for b in _entries(kind)]
 
 
 def _no_python_objects(dispatcher):
@@ -56,8 +64,8 @@ def _no_python_objects(dispatcher):
 
 
 def _short(**kwargs):
-    return Scenario(machine=SRS, trajectory=trajectories.profile2(), duration_s=0.05,
-                    **kwargs)
+    kwargs.setdefault("machine", SRS)
+    return Scenario(trajectory=trajectories.profile2(), duration_s=0.05, **kwargs)
 
 
 def _finite_run(ds):
@@ -100,7 +108,7 @@ def test_valve_follows_a_constant_command_to_u_x_max(spec):
 def test_valve_missing_section_is_named(spec):
     for section in spec.sections:
         broken = dataclasses.replace(SRS, **{section: None})
-        with pytest.raises(ParameterError, match=rf"\[{section}\]"):
+        with pytest.raises(ValueError, match=rf"\[{section}\]"):
             simulate(_short(machine=broken, actuator="hydraulic", valve=spec))
 
 
@@ -139,7 +147,9 @@ def test_line_runs_a_finite_closed_loop(spec):
 @pytest.mark.parametrize("spec", _entries("actuator"), ids=_ids("actuator"))
 def test_actuator_holds_the_platform_at_rest(spec):
     """At rest on a hold reference the legs carry the static forces and nothing moves."""
-    scn = Scenario(machine=SRS, trajectory=trajectories.hold(duration_s=0.2), actuator=spec)
+    inner = "indi" if spec.hydraulic else None
+    scn = Scenario(machine=EXACT, trajectory=trajectories.hold(duration_s=0.2), actuator=spec,
+                   inner_controller=inner)
     ds = simulate(scn)
     _finite_run(ds)
     static = inverse_dynamics(np.zeros(6), np.zeros(6), np.zeros(6), pack_mechanics(SRS))
@@ -176,7 +186,7 @@ def test_inner_controller_runs_a_finite_closed_loop(spec):
 
 @pytest.mark.parametrize("spec", _entries("outer_controller"), ids=_ids("outer_controller"))
 def test_outer_controller_holds_the_static_forces_at_rest(spec):
-    scn = Scenario(machine=SRS, trajectory=trajectories.hold(duration_s=0.1),
+    scn = Scenario(machine=EXACT, trajectory=trajectories.hold(duration_s=0.1),
                    outer_controller=spec)
     asm = assemble(scn)  # started at rest on the reference, forces = the static ones
     out = np.zeros(6)

@@ -27,12 +27,13 @@ def _external_loop():
     {"actuator": "hydraulic", "inner_controller": "indi", "outer_controller": "indi"},
 ], ids=["force_source", "hydraulic-indi-ffpd", "hydraulic-dual-indi"])
 def test_external_loop_reproduces_the_engine_to_1e_12(srs, kwargs):
-    scn = Scenario(machine=srs, trajectory=trajectories.profile2(), duration_s=0.4, **kwargs)
+    scn = Scenario(machine=srs, trajectory=trajectories.profile1(lead_in=False), duration_s=0.4,
+                   **kwargs)
     times, poses = _external_loop()(scn)
     ds = simulate(scn)
     np.testing.assert_array_equal(times, ds.time.values)
     assert np.abs(poses - ds.pose.values).max() <= 1e-12
-    assert np.ptp(poses[:, 0]) > 1e-4  # the platform moved: the comparison means something
+    assert np.ptp(poses[:, 2]) > 1e-3  # the platform moved: the comparison means something
 
 
 def test_plant_refuses_bad_commands_and_use_before_reset(srs):

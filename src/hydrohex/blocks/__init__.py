@@ -18,6 +18,7 @@ from hydrohex.blocks.registry import (
     OuterController,
     Valve,
     block_name,
+    is_builtin,
     names,
     register,
     resolve,
@@ -41,5 +42,6 @@ def kinds() -> list[str]:
 from hydrohex.blocks import actuators, controllers, lines, valves  # noqa: E402, F401 (register)
 
 __all__ = ["MECHANICS", "REGISTRIES", "SIGNATURES", "Actuator", "BlockError",
-           "InnerController", "Line", "OuterController", "Valve", "block_name", "kinds",
+           "InnerController", "Line", "OuterController", "Valve", "block_name", "is_builtin",
+           "kinds",
            "names", "register", "resolve", "resolve_mechanics"]

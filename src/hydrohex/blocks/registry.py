@@ -265,6 +265,13 @@ def resolve(kind: str, value, base: Path | None = None):
     return spec
 
 
+def is_builtin(spec) -> bool:
+    """Whether a block ships with hydrohex (its compiled functions live in the package)."""
+    return all(getattr(fn, "py_func", fn).__module__.startswith("hydrohex.")
+               for fn in spec._kernels().values()) and type(spec).__module__.startswith(
+                   "hydrohex.")
+
+
 def block_name(kind: str, value) -> str:
     """The name a result records for a block."""
     return resolve(kind, value).name

@@ -76,7 +76,7 @@ def pack_hydraulics(params: MachineParameters, valve, line, n_line_modes: int,
                     supply: SupplyProfile) -> hp.HydraulicParams:
     """The kernels' hydraulic-leg parameters of a machine, with the chosen valve and line
     (names or :mod:`hydrohex.blocks` specs)."""
-    _require(params, "oil", "main_spool", "actuator", "supply")
+    _require(params, "oil", "main_spool", "actuator", "supply", "sensors")
     valve_spec = blocks.resolve("valve", valve)
     line_spec = blocks.resolve("line", line)
     _require(params, *valve_spec.sections, *line_spec.sections)

@@ -5,12 +5,14 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+import sys
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from hydrohex import blocks, trajectories
+from hydrohex.compiling import compile_notice
 from hydrohex.control.inner import CdpSettings, HydraulicBelief, IndiSettings, PidSettings
 from hydrohex.control.outer import ComputedTorqueSettings, IndiMotionSettings
 from hydrohex.mechanics import check_trajectory, inverse_dynamics, joint_trajectory
@@ -332,6 +334,26 @@ def raise_for_status(scn: Scenario, status: int, step: int, leg: int) -> None:
                           + sk.STATUS_MESSAGES[status].format(block=block))
 
 
+def describe(scn: Scenario) -> str:
+    """The blocks of a scenario in a few words (for notices and titles)."""
+    name = lambda kind: blocks.block_name(kind, getattr(scn, kind))
+    if scn.block("actuator").hydraulic:
+        legs = f"hydraulic legs ({name('valve')} valves, lines {name('line')})"
+    else:
+        legs = "force-source legs"
+    return (f"the engine for {legs}, {name('inner_controller')} inner and "
+            f"{name('outer_controller')} outer loop")
+
+
+def _cache_note(scn: Scenario) -> str:
+    user = [blocks.block_name(k, getattr(scn, k)) for k in blocks.kinds()
+            if not blocks.is_builtin(blocks.resolve(k, getattr(scn, k)))]
+    if user:
+        return (f"with your block {', '.join(user)}: compiled in every process, the rest "
+                "cached")
+    return "first run only; cached afterwards"
+
+
 def simulate(scn: Scenario | None = None, progress: bool = False) -> xr.Dataset:
     """Run a scenario and return its labelled result (time × leg × signal).
 
@@ -343,10 +365,13 @@ def simulate(scn: Scenario | None = None, progress: bool = False) -> xr.Dataset:
         If the run diverges (names the block, the leg and the time).
     """
     scn = Scenario() if scn is None else scn
-    asm = assemble(scn)
+    with compile_notice(describe(scn), enabled=progress or sys.stderr.isatty(),
+                        note=_cache_note(scn)):
+        asm = assemble(scn)
+        record = np.full((-(-asm.n_steps // asm.record_every), sk.REC_SIZE), np.nan)
+        advance(asm, 0, 0, record)  # compiles (or loads) the engine for these blocks
     dt = scn.plant_period_s
     n_steps = asm.n_steps
-    record = np.full((-(-n_steps // asm.record_every), sk.REC_SIZE), np.nan)
     chunk = max(1, round(0.5 / dt))
     bar = _progress(progress, scn.end_s)
     status, step, leg = sk.STATUS_OK, 0, -1
