@@ -85,7 +85,7 @@ def test_bad_scenario_files_give_one_line_naming_the_key(tmp_path, capsys, text,
 
 def test_scenario_file_runs(tmp_path, capsys):
     text = 'profile = "profile1"\nduration_s = 1.0\nactuator = "force_source"\n' \
-           'outer = "computed_torque"\n'
+           'outer_controller = "computed_torque"\n'
     assert main(_scenario(tmp_path, text)) == 0
     assert "computed_torque" in capsys.readouterr().out
 

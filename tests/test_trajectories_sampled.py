@@ -409,7 +409,7 @@ def test_settings_take_a_trajectory_file(tmp_path):
     frame = pd.read_csv(path).rename(columns={"z_m": "heave"})
     frame.to_csv(tmp_path / "log.csv", index=False)
     settings = {"trajectory": {"file": "log.csv", "columns": {"heave": "z_m"}},
-                "actuator": "force_source", "inner": "passthrough"}
+                "actuator": "force_source", "inner_controller": "passthrough"}
     anchored = anchor_paths(settings, tmp_path)
     assert anchored["trajectory"]["file"] == str(tmp_path / "log.csv")
     assert settings["trajectory"]["file"] == "log.csv"  # not changed in place

@@ -6,13 +6,17 @@ Every error ends in one line ``hydrohex: error: …`` naming what is wrong, and 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 import tomllib
 from pathlib import Path
 
-FLAGSHIP = {"profile": "profile2_roll_pitch", "actuator": "hydraulic", "inner": "indi",
-            "outer": "indi", "compare_with": "feedforward_pd"}
+from hydrohex import blocks
+
+FLAGSHIP = {"profile": "profile2_roll_pitch", "actuator": "hydraulic",
+            "inner_controller": "indi", "outer_controller": "indi",
+            "compare_with": "feedforward_pd"}
 
 EXAMPLES = {
     "run": "hydrohex run                      # the flagship: dual INDI beside feedforward + PD\n"
@@ -67,12 +71,14 @@ def _build_parser() -> argparse.ArgumentParser:
                      help="simulated time in s (default: the profile's own duration)")
     run.add_argument("--params", default=None, metavar="TOML",
                      help="parameter set: 'srs' or a path to a TOML file")
-    for name, text in (("actuator", "force_source | hydraulic"),
-                       ("valve", "ideal | second_order | three_stage"),
-                       ("line", "none | modal"), ("inner", "indi | cdp | pid | pressure_p"),
-                       ("outer", "indi | feedforward_pd | computed_torque"),
-                       ("compare-with", "a second outer controller run beside, or 'none'")):
-        run.add_argument(f"--{name}", default=None, help=text)
+    for kind, short in (("actuator", None), ("valve", None), ("line", None),
+                        ("inner_controller", "--inner"), ("outer_controller", "--outer")):
+        flags = [f"--{kind.replace('_', '-')}"] + ([short] if short else [])
+        run.add_argument(*flags, dest=kind, default=None, metavar="NAME",
+                         help=f"{' | '.join(blocks.names(kind))}, or a user's block "
+                              "'file.py:NAME' / 'module:NAME'")
+    run.add_argument("--compare-with", default=None, metavar="NAME",
+                     help="a second outer controller run beside, or 'none'")
     run.add_argument("--seed", type=int, default=None, help="seed of the sensor noise")
     run.add_argument("--output", type=Path, default=None, metavar="DIR",
                      help="output folder (default: hydrohex-output/<profile>)")
@@ -124,11 +130,12 @@ def _settings(args: argparse.Namespace) -> dict:
         settings, where = dict(FLAGSHIP), "scenario"
     given = {"profile": args.profile, "duration_s": args.duration, "params": args.params,
              "actuator": args.actuator, "valve": args.valve, "line": args.line,
-             "inner": args.inner, "outer": args.outer, "compare_with": args.compare_with,
+             "inner_controller": args.inner_controller,
+             "outer_controller": args.outer_controller, "compare_with": args.compare_with,
              "seed": args.seed}
     settings.update({k: v for k, v in given.items() if v is not None})
-    if settings.get("actuator") == "force_source":
-        settings["inner"] = "passthrough"
+    if settings.get("actuator") == "force_source" and args.inner_controller is None:
+        settings["inner_controller"] = "passthrough"
     if settings.get("compare_with") == "none":
         settings.pop("compare_with")
     return check_settings(settings, where)
@@ -147,16 +154,19 @@ def _run(args: argparse.Namespace) -> int:
 
     console = Console()
     settings = _settings(args)
-    outers = [settings.get("outer", "feedforward_pd")]
-    if settings.get("compare_with"):
-        outers.append(settings["compare_with"])
-    scns = [build_scenario({**{k: v for k, v in settings.items() if k != "compare_with"},
-                            "outer": o}) for o in outers]
+    first = build_scenario({k: v for k, v in settings.items() if k != "compare_with"})
+    scns = [first] + ([dataclasses.replace(first, outer_controller=settings["compare_with"],
+                                           controller_mechanics=None)]
+                      if settings.get("compare_with") else [])
+    outers = [blocks.block_name("outer_controller", s.outer_controller) for s in scns]
     scn = scns[0]
     out = args.output or Path("hydrohex-output") / scn.trajectory.name
     out.mkdir(parents=True, exist_ok=True)
-    legs = (f"hydraulic legs ({scn.valve} valves, lines {scn.line}), {scn.inner_controller} "
-            f"inner loop at {1 / scn.inner_period_s:.0f} Hz" if scn.actuator == "hydraulic"
+    hydraulic = scn.block("actuator").hydraulic
+    legs = (f"hydraulic legs ({blocks.block_name('valve', scn.valve)} valves, lines "
+            f"{blocks.block_name('line', scn.line)}), "
+            f"{blocks.block_name('inner_controller', scn.inner_controller)} "
+            f"inner loop at {1 / scn.inner_period_s:.0f} Hz" if hydraulic
             else "force-source legs")
     console.print(f"[bold]hydrohex run[/]: {scn.machine.name} on {scn.trajectory.name}, "
                   f"{scn.end_s:.1f} s simulated, {legs}; outer loop "
@@ -164,7 +174,7 @@ def _run(args: argparse.Namespace) -> int:
     mech = pack_mechanics(scn.machine)
     scale = (scn.machine.actuator.piston_area_m2 * (scn.machine.supply.supply_pressure_pa
                                                     - scn.machine.supply.return_pressure_pa)
-             if scn.actuator == "hydraulic" else None)
+             if hydraulic else None)
     results, walls = {}, {}
     for name, s in zip(outers, scns, strict=True):
         wall = time.perf_counter()
@@ -189,7 +199,7 @@ def _run(args: argparse.Namespace) -> int:
     for label, key, k, unit in rows:
         table.add_row(label, *(f"{k * results[n][1][key]:.4f} {unit}" for n in outers))
     ds = results[outers[0]][0]
-    if scn.actuator == "hydraulic":
+    if scn.block("actuator").hydraulic:
         table.add_row("max |load pressure|", *(
             f"{float(abs(results[n][0].load_pressure).max()) / 1e5:.1f} bar" for n in outers))
         table.add_row("cavitation (floored pressures)", *(

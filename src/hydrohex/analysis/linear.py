@@ -37,8 +37,8 @@ class LinearPlant(NamedTuple):
 
 def linearise(scn: Scenario, pose=None) -> LinearPlant:
     """Linearise the hydraulic plant of ``scn`` about equilibrium at ``pose`` (neutral)."""
-    if scn.actuator != "hydraulic":
-        raise ValueError(f"linearise: actuator = {scn.actuator!r}; needs 'hydraulic'")
+    if not scn.block("actuator").hydraulic:
+        raise ValueError(f"linearise: actuator = {scn.actuator!r}; needs hydraulic legs")
     pose = np.zeros(6) if pose is None else np.asarray(pose, dtype=float)
     traj = trajectories.profile1(lead_in=False, amplitude_m=0.0)
     scn = dataclasses.replace(scn, trajectory=traj, valve="ideal")

@@ -10,6 +10,7 @@ verdicts are computed, never written by hand.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -76,19 +77,26 @@ QUICK2 = {"duration_s": 19.0, "metrics_start_s": 15.0}
 HEAVE = {"profile": "profile1", "profile_kwargs": {"lead_in": False}, "duration_s": 20.0,
          "metrics_start_s": 5.0}
 QUICK_HEAVE = {"duration_s": 10.0, "metrics_start_s": 4.0}
-RIG = {"kind": "rig", "duration_s": 2.0}
+#: The Chapter 2 rig (§2.4.3): the ideal valve and the INDI gain K_p = 120 1/s of Chapter 2
+RIG = {"kind": "rig", "duration_s": 2.0, "valve": "ideal", "inner_controller": "indi",
+       "indi_kp_per_s": 120.0}
+#: The thesis's engine experiments run the hydraulic SRS under INDI unless they say
+#: otherwise (every other setting takes the library's default, ``Scenario``'s)
+ENGINE = {"actuator": "hydraulic", "inner_controller": "indi"}
 
 EXPERIMENTS: dict[str, Experiment] = {}
 
 
 def _add(e: Experiment) -> None:
+    if e.base.get("kind", "engine") == "engine":
+        e = dataclasses.replace(e, base={**ENGINE, **e.base})
     EXPERIMENTS[e.key] = e
 
 
 # ------------------------------------------------------------------ Chapter 3: the model
 _add(Experiment(
     "M1", "Straight line (Dasgupta), closed loop with K_p = 6e4, K_d = 1e4", "§3.4.1",
-    {"profile": "straight_line", "actuator": "force_source", "inner": "passthrough",
+    {"profile": "straight_line", "actuator": "force_source", "inner_controller": "passthrough",
      "kp_n_m": 6e4, "kd_n_s_m": 1e4},
     {"closed loop": {}},
     (Finding("leg lengths under the closed loop follow the reference (Fig. 3.11); the two "
@@ -100,7 +108,7 @@ _add(Experiment(
 
 _add(Experiment(
     "M2", "Circle, CdP inner loop, three-stage valve", "§3.4.2",
-    {**PROFILE2, "valve": "three_stage", "inner": "cdp"},
+    {**PROFILE2, "valve": "three_stage", "inner_controller": "cdp"},
     {"three-stage valve": {}},
     (Finding("the full model tracks the circle with K_P = 8e5, K_D = 1e5 and CdP",
              "max leg error below 5 mm",
@@ -135,9 +143,9 @@ _add(Experiment(
 _add(Experiment(
     "F1", "Single actuator, square wave P_L/P_s = 0.15 at 2 Hz, CdP against INDI", "§2.4.3",
     RIG,
-    {"CdP": {"controller": "cdp"}, "CdP, Φ_n +10 %": {"controller": "cdp",
+    {"CdP": {"inner_controller": "cdp"}, "CdP, Φ_n +10 %": {"inner_controller": "cdp",
                                                       "flow_belief_scale": 1.1},
-     "INDI": {"controller": "indi"}, "INDI, Φ_n +10 %": {"controller": "indi",
+     "INDI": {"inner_controller": "indi"}, "INDI, Φ_n +10 %": {"inner_controller": "indi",
                                                         "flow_belief_scale": 1.1}},
     (Finding("INDI better than CdP at nominal (Fig. 2.7)",
              "CdP's error between the steps over 3× INDI's",
@@ -156,7 +164,7 @@ _add(Experiment(
 
 _add(Experiment(
     "F2", "Circle, feedforward + PD outer loop, CdP against INDI", "§4.5.1",
-    PROFILE2, {"CdP": {"inner": "cdp"}, "INDI": {"inner": "indi"}},
+    PROFILE2, {"CdP": {"inner_controller": "cdp"}, "INDI": {"inner_controller": "indi"}},
     (Finding("average RMS force error CdP 0.017, INDI 0.0035", "CdP over 3× INDI",
              _values("force_error_rms", ("CdP", "INDI")),
              lambda t: _m(t, "CdP", "force_error_rms") > 3 * _m(t, "INDI", "force_error_rms")),),
@@ -179,7 +187,7 @@ _add(Experiment(
     PROFILE2,
     {"INDI 5000 Hz": {}, "INDI 2500 Hz": {"inner_period_s": 4e-4},
      "INDI 1000 Hz": {"inner_period_s": 1e-3}, "INDI 500 Hz": {"inner_period_s": 2e-3},
-     "CdP 5000 Hz": {"inner": "cdp"}},
+     "CdP 5000 Hz": {"inner_controller": "cdp"}},
     (Finding("2500 Hz barely changes INDI", "within 20 % of 5000 Hz",
              _ratio("INDI 2500 Hz", "INDI 5000 Hz", "force_error_rms"),
              lambda t: _m(t, "INDI 2500 Hz", "force_error_rms")
@@ -197,8 +205,8 @@ _add(Experiment(
     "F5", "Pressure noise ×10 and a 0.01 bias", "§4.5.2",
     PROFILE2,
     {"INDI": {}, "INDI, noise ×10": {"noise_variance_scale": 10.0},
-     "INDI, bias 0.01": {"pressure_bias_fraction": 0.01}, "CdP": {"inner": "cdp"},
-     "CdP, noise ×10": {"inner": "cdp", "noise_variance_scale": 10.0}},
+     "INDI, bias 0.01": {"pressure_bias_fraction": 0.01}, "CdP": {"inner_controller": "cdp"},
+     "CdP, noise ×10": {"inner_controller": "cdp", "noise_variance_scale": 10.0}},
     (Finding("a bias shifts INDI's error by a constant", "mean error of leg 1 shifted by "
              "−0.01 (±20 %)",
              lambda t: f"{_m(t, 'INDI, bias 0.01', 'force_error_mean_leg1') - _m(t, 'INDI', 'force_error_mean_leg1'):+.4f}",  # noqa: E501
@@ -215,7 +223,7 @@ _PHI = {"1.0": 1.0, "1.1": 1.1, "1.3": 1.3, "1.5": 1.5}
 _add(Experiment(
     "F6", "Believed Φ_n +10 … +50 %", "§4.5.3",
     PROFILE2,
-    {f"{c} Φ_n ×{k}": {"inner": c.lower(), "flow_belief_scale": v}
+    {f"{c} Φ_n ×{k}": {"inner_controller": c.lower(), "flow_belief_scale": v}
      for c in ("INDI", "CdP") for k, v in _PHI.items()},
     (Finding("CdP's error large beyond 30 % (Fig. 4.17)", "CdP at +50 % over 5× nominal",
              _ratio("CdP Φ_n ×1.5", "CdP Φ_n ×1.0", "force_error_rms"),
@@ -233,8 +241,8 @@ _add(Experiment(
     "F7", "Supply pressure drops 20 % at t = 25 s", "§4.5.3",
     {"profile": "profile2", "duration_s": 35.0, "metrics_start_s": 25.0},
     {"INDI": {}, "INDI, drop": {"supply_drop_at_s": 25.0, "supply_drop_factor": 0.8},
-     "CdP": {"inner": "cdp"},
-     "CdP, drop": {"inner": "cdp", "supply_drop_at_s": 25.0, "supply_drop_factor": 0.8}},
+     "CdP": {"inner_controller": "cdp"},
+     "CdP, drop": {"inner_controller": "cdp", "supply_drop_at_s": 25.0, "supply_drop_factor": 0.8}},
     (Finding("CdP degrades, INDI intact", "CdP's growth over 2× INDI's",
              lambda t: f"CdP {_ratio('CdP, drop', 'CdP', 'force_error_rms')(t)}, "
                        f"INDI {_ratio('INDI, drop', 'INDI', 'force_error_rms')(t)}",
@@ -246,7 +254,7 @@ _add(Experiment(
 _add(Experiment(
     "F8", "Heave, believed Ĝ_A −20 … +50 %", "§4.6.2",
     HEAVE,
-    {f"{c} Ĝ ×{k}": {"inner": c.lower(), "flow_belief_scale": v}
+    {f"{c} Ĝ ×{k}": {"inner_controller": c.lower(), "flow_belief_scale": v}
      for c in ("INDI", "CdP") for k, v in {"0.8": 0.8, "1.0": 1.0, "1.5": 1.5}.items()},
     (Finding("INDI's RMS about 0.003 at every level; NDI 0.02 → 0.1 (Fig. 4.21)",
              "INDI's spread below 2×; CdP over 3× worse at +50 %",
@@ -266,8 +274,8 @@ _add(Experiment(
 _add(Experiment(
     "F9", "Circle with roll and pitch", "§4.6.3",
     {"profile": "profile2_roll_pitch", "duration_s": 25.0, "metrics_start_s": 15.0},
-    {"INDI": {}, "INDI Φ_n ×1.5": {"flow_belief_scale": 1.5}, "CdP": {"inner": "cdp"},
-     "CdP Φ_n ×1.1": {"inner": "cdp", "flow_belief_scale": 1.1}},
+    {"INDI": {}, "INDI Φ_n ×1.5": {"flow_belief_scale": 1.5}, "CdP": {"inner_controller": "cdp"},
+     "CdP Φ_n ×1.1": {"inner_controller": "cdp", "flow_belief_scale": 1.1}},
     (Finding("INDI 2.5 % max force error and 2.2 mm also at +50 %; NDI 10 % and 6.5 mm, "
              "20 % and 11 mm at +10 %", "INDI's max leg error below CdP's at both levels",
              _values("leg_error_max_m", ("INDI", "INDI Φ_n ×1.5", "CdP", "CdP Φ_n ×1.1"),
@@ -278,7 +286,7 @@ _add(Experiment(
 
 _add(Experiment(
     "S4", "SISO INDI stability: α = Ĝ/G", "§4.3.2",
-    {**RIG, "controller": "indi", "duration_s": 0.5},
+    {**RIG, "inner_controller": "indi", "duration_s": 0.5},
     {f"α = {a}": {"alpha": a} for a in (0.45, 0.55, 1.0, 2.0)},
     (Finding("stable iff α > 0.5 (H(z) = 1/(α + (1 − α) z⁻¹))",
              "α = 0.45 over 10× the error of α = 1; 0.55 and 2 within 3×",
@@ -294,8 +302,8 @@ _add(Experiment(
     "O1", "Heave, dual INDI against feedforward + PD (both with the INDI inner loop)", "§5.5.3",
     HEAVE,
     # the thesis's Chapter 5 controllers model the 4000 kg cockpit as 3970 kg (srs_facts)
-    {"feedforward + PD": {"outer": "feedforward_pd", "mass_belief_scale": 3970 / 4000},
-     "dual INDI": {"outer": "indi", "mass_belief_scale": 3970 / 4000}},
+    {"feedforward + PD": {"outer_controller": "feedforward_pd", "mass_belief_scale": 3970 / 4000},
+     "dual INDI": {"outer_controller": "indi", "mass_belief_scale": 3970 / 4000}},
     (Finding("max z error 0.88 mm feedforward + PD, 0.76 mm dual INDI",
              "dual INDI's max z error not above feedforward + PD's",
              _values("z_error_max_m", ("feedforward + PD", "dual INDI"), "{:.3f} mm", 1e3),
@@ -310,7 +318,7 @@ _add(Experiment(
 _add(Experiment(
     "O2", "Pilots on board (221.7 kg, 410 kg), not in the controllers' model", "§5.5.4",
     HEAVE,
-    {f"{c}, +{m} kg": {"outer": o, "plant_mass_add_kg": m}
+    {f"{c}, +{m} kg": {"outer_controller": o, "plant_mass_add_kg": m}
      for c, o in (("feedforward + PD", "feedforward_pd"), ("dual INDI", "indi"))
      for m in (0.0, 221.7, 410.0)},
     (Finding("+0.5 mm for feedforward + PD with 221.7 kg, over 1 mm more with 410 kg; INDI "
@@ -327,7 +335,7 @@ _MASS = {"−30 %": 0.7, "nominal": 1.0, "+50 %": 1.5}
 _add(Experiment(
     "O3", "Believed platform mass −30 … +50 %", "§5.5.4",
     HEAVE,
-    {f"{c}, mass {k}": {"outer": o, "mass_belief_scale": v}
+    {f"{c}, mass {k}": {"outer_controller": o, "mass_belief_scale": v}
      for c, o in (("feedforward + PD", "feedforward_pd"), ("dual INDI", "indi"))
      for k, v in _MASS.items()},
     (Finding("feedforward + PD 0.56 mm RMS z nominal → over 5 mm at +50 % (Fig. 5.7)",
@@ -348,7 +356,7 @@ _add(Experiment(
 _add(Experiment(
     "O4", "Believed centre of gravity moved along body x", "§5.5.4",
     HEAVE,
-    {f"{c}, {d:+.1f} m": {"outer": o, "cog_belief_offset_x_m": d}
+    {f"{c}, {d:+.1f} m": {"outer_controller": o, "cog_belief_offset_x_m": d}
      for c, o in (("feedforward + PD", "feedforward_pd"), ("dual INDI", "indi"))
      for d in (0.0, 0.2, 0.5)},
     (Finding("max pitch error at 0.5 m: feedforward + PD about 0.005 rad, INDI 0.00017 rad",
@@ -362,7 +370,7 @@ _add(Experiment(
 
 _add(Experiment(
     "O5", "Pressure-measurement offsets and the valve calibration", "§5.4.1, §5.5.2",
-    {**HEAVE, "outer": "indi"},
+    {**HEAVE, "outer_controller": "indi"},
     {"dual INDI": {}, "dual INDI, pressure offsets ≤ 30 %":
         {"pressure_offsets_random_fraction": 0.3},
      "spool offset 20 µm": {"profile": "hold", "profile_kwargs": {"duration_s": 5.0},
@@ -389,12 +397,14 @@ _add(Experiment(
     {"kind": "mimo"},
     {"mass −30 %": {"mass_belief_scale": 0.7}, "mass +50 %": {"mass_belief_scale": 1.5},
      "centre of gravity +1 m": {"cog_belief_offset_x_m": 1.0},
-     "smallest λ 0.45": {"kind": "engine", "actuator": "force_source", "inner": "passthrough",
-                         "outer": "indi", "outer_filter_hz": None,
+     "smallest λ 0.45": {"kind": "engine", "actuator": "force_source",
+                         "inner_controller": "passthrough",
+                         "outer_controller": "indi", "outer_filter_hz": None,
                          "outer_smallest_eigenvalue": 0.45, "profile": "profile1",
                          "profile_kwargs": {"lead_in": False}, "duration_s": 3.0},
-     "smallest λ 0.55": {"kind": "engine", "actuator": "force_source", "inner": "passthrough",
-                         "outer": "indi", "outer_filter_hz": None,
+     "smallest λ 0.55": {"kind": "engine", "actuator": "force_source",
+                         "inner_controller": "passthrough",
+                         "outer_controller": "indi", "outer_filter_hz": None,
                          "outer_smallest_eigenvalue": 0.55, "profile": "profile1",
                          "profile_kwargs": {"lead_in": False}, "duration_s": 3.0}},
     (Finding("mass offsets −30 … +50 % give eigenvalues about 0.7–1.5",

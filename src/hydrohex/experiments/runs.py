@@ -51,19 +51,19 @@ KINDS = ("engine", "rig", "mimo")
 _STR, _BOOL, _DICT, _INT = "a text", "true or false", "a table", "an integer"
 _POS, _NONNEG, _REAL = "a positive number", "a non-negative number", "a number"
 SETTINGS: dict[str, str] = {
-    "kind": _STR, "params": _STR, "profile": _STR, "profile_kwargs": _DICT,
-    "duration_s": _POS, "actuator": _STR, "valve": _STR, "line": _STR, "inner": _STR,
-    "outer": _STR, "compare_with": _STR, "inner_period_s": _POS, "outer_period_s": _POS,
-    "record_period_s": _POS, "kp_n_m": _NONNEG, "kd_n_s_m": _NONNEG, "indi_kp_per_s": _POS,
-    "indi_filter": _BOOL, "indi_synchronise": _BOOL, "cdp_reference_velocity": _BOOL,
-    "flow_belief_scale": _POS, "mass_belief_scale": _POS, "cog_belief_offset_x_m": _REAL,
-    "noise_variance_scale": _NONNEG, "quiet": _BOOL, "pressure_bias_fraction": _REAL,
-    "pressure_offsets_random_fraction": _NONNEG, "spool_bias_m": _REAL,
-    "calibrate_valves": _BOOL, "supply_drop_at_s": _NONNEG, "supply_drop_factor": _POS,
-    "seed": _INT, "metrics_start_s": _NONNEG, "oscillation": _BOOL, "perturbation": _BOOL,
-    "plant_mass_add_kg": _NONNEG, "outer_smallest_eigenvalue": _POS,
-    "outer_filter_hz": _POS, "controller": _STR, "period_s": _POS, "design_laps": _BOOL,
-    "theoretical": _BOOL, "alpha": _POS,
+    "kind": _STR, "params": _STR, "profile": _STR, "profile_kwargs": _DICT, "duration_s": _POS,
+    "actuator": _STR, "valve": _STR, "line": _STR, "inner_controller": _STR,
+    "outer_controller": _STR, "block_settings": _DICT, "compare_with": _STR,
+    "inner_period_s": _POS, "outer_period_s": _POS, "record_period_s": _POS, "kp_n_m": _NONNEG,
+    "kd_n_s_m": _NONNEG, "indi_kp_per_s": _POS, "indi_filter": _BOOL, "indi_synchronise": _BOOL,
+    "cdp_reference_velocity": _BOOL, "flow_belief_scale": _POS, "mass_belief_scale": _POS,
+    "cog_belief_offset_x_m": _REAL, "noise_variance_scale": _NONNEG, "quiet": _BOOL,
+    "pressure_bias_fraction": _REAL, "pressure_offsets_random_fraction": _NONNEG,
+    "spool_bias_m": _REAL, "calibrate_valves": _BOOL, "supply_drop_at_s": _NONNEG,
+    "supply_drop_factor": _POS, "seed": _INT, "metrics_start_s": _NONNEG, "oscillation": _BOOL,
+    "perturbation": _BOOL, "plant_mass_add_kg": _NONNEG, "outer_smallest_eigenvalue": _POS,
+    "outer_filter_hz": _POS, "period_s": _POS, "design_laps": _BOOL, "theoretical": _BOOL,
+    "alpha": _POS,
 }
 
 # a sampled trajectory from a file instead of a profile: the table of the ``trajectory``
@@ -83,10 +83,18 @@ def _type_ok(kind: str, value) -> bool:
             _REAL: number}[kind]
 
 
+#: Keys of earlier versions, now the names ``Scenario`` uses.
+RENAMED = {"inner": "inner_controller", "outer": "outer_controller",
+           "controller": "inner_controller"}
+
+
 def check_settings(settings: dict, where: str = "scenario") -> dict:
     """Refuse unknown keys (a key missing its unit is named with the one it lacks) and
     values of the wrong kind, each in one line that names the key."""
     for key, value in settings.items():
+        if key in RENAMED:
+            raise ValueError(f"{where}: key {key!r} is now {RENAMED[key]!r} (the name of the "
+                             "Scenario field)")
         if key not in SETTINGS:
             with_unit = [k for k in SETTINGS if k.startswith(f"{key}_")]
             hint = (f"give its unit: {' or '.join(with_unit)}" if with_unit else
@@ -127,18 +135,31 @@ def _check_trajectory_table(settings: dict, where: str) -> None:
                          "to the scenario file's folder)")
 
 
+#: Settings that name a block (a registered name, "module:attr" or "file.py:attr").
+BLOCK_KEYS = ("actuator", "valve", "line", "inner_controller", "outer_controller",
+              "compare_with")
+
+
 def anchor_paths(settings: dict, folder) -> dict:
-    """A copy of ``settings`` whose relative ``trajectory.file`` is taken from ``folder``
-    (the folder of the scenario file that named it)."""
+    """A copy of ``settings`` whose relative paths are taken from ``folder`` (the folder of
+    the scenario file that named them): ``trajectory.file`` and the files of users' blocks
+    (``inner_controller = "my_controller.py:MINE"``)."""
     from pathlib import Path
 
+    def anchored(name: str) -> str:
+        path = Path(name).expanduser()
+        return name if path.is_absolute() else str(Path(folder) / path)
+
+    out = dict(settings)
     table = settings.get("trajectory")
-    if not (isinstance(table, dict) and isinstance(table.get("file"), str)):
-        return settings
-    path = Path(table["file"]).expanduser()
-    if path.is_absolute():
-        return settings
-    return {**settings, "trajectory": {**table, "file": str(Path(folder) / path)}}
+    if isinstance(table, dict) and isinstance(table.get("file"), str):
+        out["trajectory"] = {**table, "file": anchored(table["file"])}
+    for key in BLOCK_KEYS:
+        value = settings.get(key)
+        if isinstance(value, str) and ".py:" in value:
+            file, _, attr = value.rpartition(":")
+            out[key] = f"{anchored(file)}:{attr}"
+    return out
 
 
 def _sensors(machine: MachineParameters, s: dict) -> MachineParameters:
@@ -184,13 +205,11 @@ def build_scenario(settings: dict, machine: MachineParameters | None = None):
                                               0.0, 0.0))
     hydraulic_belief = HydraulicBelief.from_machine(truth).scaled(
         flow_nominal_m3_s=float(s.get("flow_belief_scale", 1.0)))
-    indi = IndiSettings(kp_per_s=float(s.get("indi_kp_per_s", 80.0)),
-                        filter_pressure=bool(s.get("indi_filter", True)),
-                        synchronise=bool(s.get("indi_synchronise", True)))
+    indi = IndiSettings(**_renamed(s, indi_kp_per_s="kp_per_s", indi_filter="filter_pressure",
+                                   indi_synchronise="synchronise"))
     supply = (SupplyProfile.step(float(s["supply_drop_at_s"]), float(s["supply_drop_factor"]))
               if "supply_drop_at_s" in s else SupplyProfile())
-    kwargs = {k: s[k] for k in ("kp_n_m", "kd_n_s_m", "inner_period_s", "outer_period_s",
-                                "record_period_s", "valve", "line") if k in s}
+    kwargs = {k: s[k] for k in SCENARIO_KEYS if k in s}
     if "outer_smallest_eigenvalue" in s or "outer_filter_hz" in s:
         scale = 1.0
         if "outer_smallest_eigenvalue" in s:  # Ĝ scaled so that min λ(Ĝ G⁻¹) is this
@@ -198,8 +217,8 @@ def build_scenario(settings: dict, machine: MachineParameters | None = None):
 
             lam = mimo.mismatch_eigenvalues(plant, belief, np.zeros(6)).values.real.min()
             scale = float(s["outer_smallest_eigenvalue"]) / lam
-        kwargs["indi_motion"] = IndiMotionSettings(gain_scale=scale,
-                                                   filter_hz=s.get("outer_filter_hz", 10.0))
+        kwargs["indi_motion"] = IndiMotionSettings(
+            gain_scale=scale, **_renamed(s, outer_filter_hz="filter_hz"))
     if "trajectory" in s:
         options = {k: v for k, v in s["trajectory"].items() if k != "file"}
         trajectory = trajectories.load_trajectory(s["trajectory"]["file"], **options)
@@ -207,12 +226,21 @@ def build_scenario(settings: dict, machine: MachineParameters | None = None):
         trajectory = trajectories.make_trajectory(s.get("profile", "profile2"),
                                                   **s.get("profile_kwargs", {}))
     return Scenario(machine=plant, belief=belief, trajectory=trajectory,
-                    duration_s=s.get("duration_s"), actuator=s.get("actuator", "hydraulic"),
-                    inner_controller=s.get("inner", "indi"),
-                    outer_controller=s.get("outer", "feedforward_pd"),
                     hydraulic_belief=hydraulic_belief, indi=indi,
-                    cdp=CdpSettings(reference_velocity=bool(s.get("cdp_reference_velocity"))),
-                    supply=supply, seed=int(s.get("seed", 0)), **kwargs)
+                    cdp=CdpSettings(**_renamed(s, cdp_reference_velocity="reference_velocity")),
+                    supply=supply, **kwargs)
+
+
+#: Settings that are ``Scenario`` fields under the same name (their defaults are the
+#: Scenario's: one schema, one set of defaults).
+SCENARIO_KEYS = ("duration_s", "actuator", "valve", "line", "inner_controller",
+                 "outer_controller", "kp_n_m", "kd_n_s_m", "inner_period_s", "outer_period_s",
+                 "record_period_s", "seed", "block_settings")
+
+
+def _renamed(s: dict, **names: str) -> dict:
+    """The given settings ``names`` under their settings dataclass's field names."""
+    return {field: s[key] for key, field in names.items() if key in s}
 
 
 def _engine(settings: dict, machine: MachineParameters | None):
@@ -227,7 +255,7 @@ def _engine(settings: dict, machine: MachineParameters | None):
     scale = truth.actuator.piston_area_m2 * (truth.supply.supply_pressure_pa
                                              - truth.supply.return_pressure_pa)
     out = {}
-    if scn.actuator == "hydraulic":
+    if scn.block("actuator").hydraulic:
         out.update(metrics.force_errors(ds, scale, start))
     out.update(metrics.leg_errors(ds, start))
     out.update(metrics.cartesian_errors(ds, pack_mechanics(truth), start))
@@ -249,12 +277,12 @@ def _rig(settings: dict, machine: MachineParameters | None):
         truth = with_design_laps(truth)
     nominal = HydraulicBelief.from_machine(truth)
     belief = nominal.scaled(flow_nominal_m3_s=float(s.get("flow_belief_scale", 1.0)))
-    indi = (IndiSettings(kp_per_s=120.0, use_spool_measurement=False, filter_pressure=False)
-            if s.get("theoretical", True) else IndiSettings(kp_per_s=120.0))
-    indi = dataclasses.replace(indi, gain_scale=float(s.get("alpha", 1.0)))
-    ds = simulate_rig(truth, s.get("controller", "indi"), belief=belief, indi=indi,
-                      valve=s.get("valve", "ideal"), duration_s=float(s.get("duration_s", 2.0)),
-                      period_s=float(s.get("period_s", 2e-4)))
+    indi = IndiSettings(**_renamed(s, indi_kp_per_s="kp_per_s", alpha="gain_scale"))
+    if s.get("theoretical", True):  # the Chapter 2 INDI: no spool measurement, no H_t
+        indi = dataclasses.replace(indi, use_spool_measurement=False, filter_pressure=False)
+    given = _renamed(s, inner_controller="controller", valve="valve", duration_s="duration_s",
+                     period_s="period_s")
+    ds = simulate_rig(truth, belief=belief, indi=indi, **given)
     settle = 5 * nominal.cdp_time_constant_s()  # the nominal CdP loop: the slower of the two
     return {"force_error_rms": normalised_force_error_rms(ds),
             "force_error_between_steps": normalised_force_error_rms(ds, settle_s=settle)}, ds

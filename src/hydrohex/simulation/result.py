@@ -80,7 +80,7 @@ def build_dataset(scn, times: np.ndarray, record: np.ndarray, ref_mech,
         "force": _var(("time", "leg"), r[:, sk.REC_FORCE:sk.REC_FORCE + 6], "N",
                       "leg force acting on the mechanics"),
     }
-    if scn.actuator == "hydraulic":
+    if scn.block("actuator").hydraulic:
         data.update(_hydraulic_vars(r, np.zeros((6, sk.CNT_SIZE)) if counters is None
                                     else counters, scn.outer_period_s))
     coords = {
