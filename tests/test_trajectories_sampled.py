@@ -448,7 +448,7 @@ def test_scenario_file_runs_a_trajectory_file_beside_it(tmp_path, capsys, monkey
     _heave_file(tmp_path / "scenarios", depth_m=0.1, name="heave.csv")
     monkeypatch.chdir(tmp_path)  # the file is found beside the scenario, not here
     text = ('trajectory = { file = "heave.csv" }\nduration_s = 0.5\n'
-            'actuator = "force_source"\nouter = "feedforward_pd"\n')
+            'actuator = "force_source"\nouter_controller = "feedforward_pd"\n')
     assert main(_scenario(tmp_path, text)) == 0
     assert "on heave" in " ".join(capsys.readouterr().out.split())
     with xr.open_dataset(tmp_path / "out" / "run.nc") as ds:

@@ -57,7 +57,7 @@ _MAX_AGE_S = 7 * 86400
 
 # ------------------------------------------------------------------- the kernel sources
 
-_USES_NUMBA = re.compile(rb"\bnumba\b")
+_DEFINES_KERNELS = re.compile(rb"@njit\b|\bnjit\(")
 _FROM_IMPORT = re.compile(rb"^[ \t]*from[ \t]+(\.*[\w.]*)[ \t]+import[ \t]+(\([^)]*\)|[^\n#]*)",
                           re.M)
 _IMPORT = re.compile(rb"^[ \t]*import[ \t]+([^\n#]+)", re.M)
@@ -114,10 +114,11 @@ def _imported_files(rel: str, text: bytes) -> set[str]:
 def kernel_sources() -> dict[str, bytes]:
     """The sources the compiled kernels depend on, by path relative to the package.
 
-    Every module of the package that uses numba (except this one and the package's
-    ``__init__``), and, transitively, every package module those import: a kernel freezes
-    the globals it reads (constants, tuples, other kernels) into its compiled code, wherever
-    they are defined.
+    Every module of the package that defines compiled functions (``@njit``; not this one
+    nor the package's ``__init__``), and, transitively, every package module those import:
+    a kernel freezes the globals it reads (constants, tuples, other kernels) into its
+    compiled code, wherever they are defined. The Python layer above (scenarios, the CLI,
+    reports) is not in it: editing it keeps the compiled kernels.
     """
     texts: dict[str, bytes] = {}
     for dirpath, dirnames, filenames in os.walk(PACKAGE_DIR):
@@ -128,14 +129,14 @@ def kernel_sources() -> dict[str, bytes]:
                 with open(path, "rb") as f:
                     texts[os.path.relpath(path, PACKAGE_DIR)] = f.read()
     todo = [rel for rel, text in texts.items()
-            if rel not in _NOT_KERNELS and _USES_NUMBA.search(text)]
+            if rel not in _NOT_KERNELS and _DEFINES_KERNELS.search(text)]
     chosen: set[str] = set()
     while todo:
         rel = todo.pop()
         if rel in chosen:
             continue
         chosen.add(rel)
-        todo.extend(_imported_files(rel, texts[rel]) - chosen)
+        todo.extend(_imported_files(rel, texts[rel]) - chosen - set(_NOT_KERNELS))
     return {rel: texts[rel] for rel in sorted(chosen)}
 
 

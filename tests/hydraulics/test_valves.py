@@ -17,8 +17,9 @@ import numpy as np
 import pytest
 from scipy import optimize, signal
 
+from hydrohex.analysis import valve_response as vr
+from hydrohex.blocks import BlockError
 from hydrohex.hydraulics import orifices
-from hydrohex.hydraulics import valve_response as vr
 from hydrohex.hydraulics import valves as vk
 from hydrohex.parameters import load_parameters
 from hydrohex.parameters.machine import ParameterError
@@ -71,7 +72,7 @@ def test_bad_parameters_name_the_key(key, value, cls, base):
 
 
 def test_unknown_valve_lists_the_valid_names(so):
-    with pytest.raises(ParameterError, match="ideal, second_order, three_stage"):
+    with pytest.raises(BlockError, match="ideal, second_order, three_stage"):
         vr.bandwidth("two_stage", so, P_S)
 
 

@@ -20,6 +20,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from hydrohex.core import stable_identity
 
 
@@ -81,8 +83,10 @@ class Valve(_Spec):
     state vector; input the normalised command u, output the main-spool position x_m.
 
     ``pack(machine) -> params`` builds its compiled parameters from the machine's TOML
-    sections (``sections`` names them, for the error when one is missing);
-    ``null_state(params, p_s, p_t) -> array`` its equilibrium at u = 0.
+    sections (``sections`` names them, for the error when one is missing); the params
+    carry the rated stroke ``x_max`` (m). ``null_state(params, p_s, p_t) -> array`` its
+    equilibrium at u = 0. ``pack_section(section) -> params`` (optional) packs from the
+    valve's own section alone, for :mod:`hydrohex.analysis.valve_response`.
     """
 
     derivatives: Any = None
@@ -91,8 +95,20 @@ class Valve(_Spec):
     pack: Callable = None
     null_state: Callable | None = None
     sections: tuple[str, ...] = ()
+    pack_section: Callable | None = None
 
     kind = "valve"
+
+    def output_index(self, params, x0) -> int:
+        """Which state is x_m: the one whose change moves ``spool_position``."""
+        x0 = np.asarray(x0, dtype=float)
+        base = self.spool_position(x0, 0, 0.0, params)
+        for m in range(x0.size):
+            x = x0.copy()
+            x[m] += 1e-6
+            if self.spool_position(x, 0, 0.0, params) != base:
+                return m
+        raise BlockError(f"valve {self.name!r}: spool_position depends on no state")
 
 
 @dataclass(frozen=True)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from hydrohex.blocks.registry import Valve, register
+from hydrohex.core import stable_identity
 from hydrohex.hydraulics import valves as hv
 from hydrohex.parameters.valves import pack_second_order, pack_three_stage
 
@@ -35,7 +36,8 @@ IDEAL = register(Valve(
     derivatives=hv.ideal_block_derivatives, spool_position=hv.ideal_block_spool_position,
     n_states=0,
     pack=lambda machine: hv.IdealParams(float(_section(machine, "main_spool").stroke_max_m)),
-    null_state=lambda params, p_s, p_t: np.zeros(0), sections=("main_spool",)))
+    null_state=lambda params, p_s, p_t: np.zeros(0), sections=("main_spool",),
+    pack_section=lambda section: hv.IdealParams(float(section.rated_spool_stroke_m))))
 
 SECOND_ORDER = register(Valve(
     name="second_order",
@@ -43,7 +45,8 @@ SECOND_ORDER = register(Valve(
     derivatives=hv.second_order_block_derivatives,
     spool_position=hv.second_order_spool_position, n_states=hv.N_SECOND_ORDER,
     pack=lambda machine: pack_second_order(_section(machine, "second_order_valve")),
-    null_state=_second_order_null, sections=("second_order_valve",)))
+    null_state=_second_order_null, sections=("second_order_valve",),
+    pack_section=pack_second_order))
 
 THREE_STAGE = register(Valve(
     name="three_stage",
@@ -51,4 +54,7 @@ THREE_STAGE = register(Valve(
     derivatives=hv.three_stage_block_derivatives,
     spool_position=hv.three_stage_spool_position, n_states=hv.N_THREE_STAGE,
     pack=lambda machine: pack_three_stage(_section(machine, "three_stage_valve")),
-    null_state=_three_stage_null, sections=("three_stage_valve",)))
+    null_state=_three_stage_null, sections=("three_stage_valve",),
+    pack_section=pack_three_stage))
+
+stable_identity(hv.tabulated_rates)  # handed to rk4_recorded by analysis.valve_response

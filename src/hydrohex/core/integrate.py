@@ -53,6 +53,20 @@ def rk4(derivatives, x, t, h, n_steps, node0, ctx, k1, k2, k3, k4, xs, update=WE
             x[j] += scale * (b1 * k1[j] + b2 * k2[j] + b3 * k3[j] + b4 * k4[j])
 
 
+@njit(cache=True, error_model="numpy")
+def rk4_recorded(derivatives, x, dt, ctx, out, update=WEIGHTS):
+    """``out.shape[0] - 1`` RK4 steps of ``dt`` from t = 0, in place on ``x``, with the state
+    after each step in ``out`` (row 0: the start). The stages' nodes count on (0, 1, 1, 2,
+    then 2, 3, 3, 4 …), so an input tabulated at the half steps is indexed by ``node``."""
+    n = out.shape[0] - 1
+    m = x.shape[0]
+    k1, k2, k3, k4, xs = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
+    out[0] = x
+    for i in range(n):
+        rk4(derivatives, x, i * dt, dt, 1, 2 * i, ctx, k1, k2, k3, k4, xs, update)
+        out[i + 1] = x
+
+
 def numerical_jacobian(fun, x0: np.ndarray, relative_step: float = 1e-6,
                        floor: float = 1e-3) -> np.ndarray:
     """Central-difference Jacobian of ``fun`` at ``x0``.

@@ -170,6 +170,22 @@ def ideal_spool_position(u_r, vp):
     return _clip_unit(u_r) * vp.x_max
 
 
+class TabulatedCommand(NamedTuple):
+    """One valve block under a command tabulated at half steps (for :func:`tabulated_rates`)."""
+
+    derivatives: object  # the block's derivatives(x, o, u, p_s, p_t, params, dx)
+    u: np.ndarray  # the command at every half step
+    p_s: float
+    p_t: float
+    params: object
+
+
+@njit(cache=True, error_model="numpy")
+def tabulated_rates(x, t, node, run, dx):
+    """A valve block alone for :func:`~hydrohex.core.integrate.rk4_recorded`."""
+    run.derivatives(x, 0, run.u[node], run.p_s, run.p_t, run.params, dx)
+
+
 class IdealParams(NamedTuple):
     """The ideal valve: only the main-spool stroke x_max (m)."""
 

@@ -214,7 +214,7 @@ def fastest_valve_eigenvalue(h: hp.HydraulicParams, valve, p_s: float) -> float:
     fastest = 0.0
     for u in (0.0, 0.5, -0.5):
         x = x0.copy()
-        x[_output_index(valve_spec, h, x0)] = u * h.x_max
+        x[valve_spec.output_index(h.valve_params, x0)] = u * h.x_max
 
         def fun(xx, u=u):
             valve_spec.derivatives(xx, 0, u, p_s, h.p_t, h.valve_params, dx)
@@ -222,17 +222,6 @@ def fastest_valve_eigenvalue(h: hp.HydraulicParams, valve, p_s: float) -> float:
 
         fastest = max(fastest, float(np.abs(np.linalg.eigvals(numerical_jacobian(fun, x))).max()))
     return fastest
-
-
-def _output_index(valve_spec, h, x0: np.ndarray) -> int:
-    """Which valve state is x_m: the one whose change moves the block's output."""
-    base = valve_spec.spool_position(x0, 0, 0.0, h.valve_params)
-    for m in range(x0.size):
-        x = x0.copy()
-        x[m] += 1e-6
-        if valve_spec.spool_position(x, 0, 0.0, h.valve_params) != base:
-            return m
-    raise blocks.BlockError(f"valve {valve_spec.name!r}: spool_position depends on no state")
 
 
 def substeps_for(eigenvalue: float, step_s: float) -> int:
