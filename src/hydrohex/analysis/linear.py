@@ -71,6 +71,7 @@ def linearise(scn: Scenario, pose=None) -> LinearPlant:
         b[:, j] = (f(x0, up) - f(x0, um)) / (2 * du)
     c = np.zeros((12, n))
     layout = layout_of(h)
+    ports = hp.hydraulic_kernels(scn.block("valve"), scn.block("line")).port_pressures
     for i in range(6):
         leg = layout.leg(i)
         o = leg.start
@@ -80,7 +81,7 @@ def linearise(scn: Scenario, pose=None) -> LinearPlant:
             xp, xm = xl.copy(), xl.copy()
             xp[j] += step
             xm[j] -= step
-            (p1p, p2p), (p1m, p2m) = hp.port_pressures(xp, 0, h), hp.port_pressures(xm, 0, h)
+            (p1p, p2p), (p1m, p2m) = ports(xp, 0, h), ports(xm, 0, h)
             c[i, o + j] = ((p1p - p2p) - (p1m - p2m)) / (2 * step)
         c[6 + i, layout.chambers(i)] = (1.0, -1.0)
     return LinearPlant(a, b, c, x0)

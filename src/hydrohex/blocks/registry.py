@@ -132,10 +132,12 @@ class Line(_Spec):
 
 @dataclass(frozen=True)
 class Actuator(_Spec):
-    """A leg set (all six legs): ``legs`` its :class:`~hydrohex.simulation.kernels.LegSet`;
-    ``hydraulic`` whether it has valves, lines and chambers (and takes a valve command)."""
+    """A leg set (all six legs): ``leg_set(valve, line)`` its
+    :class:`~hydrohex.simulation.kernels.LegSet` for the scenario's valve and line specs
+    (which a force source ignores); ``hydraulic`` whether it has valves, lines and chambers
+    (and takes a valve command)."""
 
-    legs: Any = None
+    leg_set: Callable = None
     hydraulic: bool = False
 
     kind = "actuator"

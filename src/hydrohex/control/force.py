@@ -113,7 +113,7 @@ def init_state(state, measurement, force_ref, p):
     filters.sos_init_steady(p.pid_filter, state.pid_filter, state.b)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def oil_stiffness(q, p):
     """C_m(q) = ½ (E/V_1 + E/V_2) of the belief (Pa/m³), eq. 4.3."""
     v1 = p.area * (p.half_stroke + q) + p.dead_volume_1
@@ -121,7 +121,7 @@ def oil_stiffness(q, p):
     return 0.5 * (p.bulk_modulus / v1 + p.bulk_modulus / v2)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def control_effectiveness(q, p_l, x_m, p):
     """Ĝ_A = 2 C_m Φ_n √(1 − sgn(x_m) P_L/P_s) (eq. 4.31), floored (Pa/s per unit u)."""
     full = 2.0 * oil_stiffness(q, p) * p.flow_nominal

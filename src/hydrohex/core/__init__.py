@@ -10,6 +10,6 @@ module, name and source, so that the engine's compiled specialisations are found
 the on-disk cache by the next process — and are not found once the block's source changed.
 """
 
-from hydrohex.core.identity import stable_identity
+from hydrohex.core.identity import identity, stable_identity
 
-__all__ = ["stable_identity"]
+__all__ = ["identity", "stable_identity"]

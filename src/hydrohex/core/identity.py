@@ -21,9 +21,10 @@ def _source_digest(py_func) -> str:
     return hashlib.sha1(data).hexdigest()[:16]
 
 
-def stable_identity(dispatcher) -> bool:
+def stable_identity(dispatcher, extra: str = "") -> bool:
     """Give a numba dispatcher an identity that is the same in every process for the same
-    source (module, qualified name, digest of its file).
+    source (module, qualified name, digest of its file, and ``extra``: a closure built for
+    given blocks names them there, so that two closures of one factory differ).
 
     Returns False when the dispatcher already has an identity (it was pickled or passed
     before): it still works, but a function that takes it as an argument is then compiled
@@ -36,5 +37,11 @@ def stable_identity(dispatcher) -> bool:
     digest = _source_digest(py_func)
     if not digest:
         return False
-    dispatcher._set_uuid(f"hydrohex-block:{py_func.__module__}.{py_func.__qualname__}:{digest}")
+    dispatcher._set_uuid(f"hydrohex-block:{py_func.__module__}.{py_func.__qualname__}:{digest}"
+                         + (f"[{extra}]" if extra else ""))
     return True
+
+
+def identity(dispatcher) -> str:
+    """The identity a dispatcher has (its stable one, if it was given one)."""
+    return dispatcher._uuid

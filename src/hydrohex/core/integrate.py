@@ -24,7 +24,7 @@ WEIGHTS = (1.0, 1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
 SIXTHS = (6.0, 1.0, 2.0, 2.0, 1.0)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def rk4(derivatives, x, t, h, n_steps, node0, ctx, k1, k2, k3, k4, xs, update=WEIGHTS):
     """``n_steps`` classical RK4 steps of size ``h`` from time ``t``, in place on ``x``.
 

@@ -23,13 +23,13 @@ BODY_STATES = 12
 N_LEGS = 6
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def leg_offset(i, n_leg):
     """Index of leg ``i``'s first state in the plant state."""
     return BODY_STATES + i * n_leg
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def chamber_offset(o, n_line):
     """Index of P_1 of the hydraulic leg whose states start at ``o`` (P_2 follows)."""
     return o + 2 * n_line

@@ -101,7 +101,7 @@ def make_spool_params(cd, width, underlaps, clearance, stroke, density, viscosit
     )
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def soft_sqrt(z, p_tr):
     """√z for z ≥ p_tr, else the C1 even continuation 4 √p_tr / (5 - (z/p_tr)²) (z ≥ 0, Pa).
 
@@ -113,7 +113,7 @@ def soft_sqrt(z, p_tr):
     return 4.0 * np.sqrt(p_tr) / (5.0 - y * y)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def edge_flow(x_open, dp, sp):
     """Flow through one metering edge (thesis eq. 3.3, 3.5, 3.6, regularised at Δp = 0).
 
@@ -141,7 +141,7 @@ def edge_flow(x_open, dp, sp):
     return 2.0 * g * dp / (gb + 2.0 * soft_sqrt(abs(dp) + half * half, sp.p_transition))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def spool_flows(x_m, p_s, p_t, p_1, p_2, sp):
     """Port flows of a four-edge spool (thesis eq. 3.3/3.4; eq. 3.19 for the pilot spool).
 

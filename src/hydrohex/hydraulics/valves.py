@@ -159,7 +159,7 @@ N_SECOND_ORDER = 2
 _NEWTON_ITERATIONS = 40
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _clip_unit(u):
     return min(1.0, max(-1.0, u))
 
@@ -206,7 +206,7 @@ def ideal_block_spool_position(x, o, u_r, vp):
 # --------------------------------------------------------------------------- second order
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def second_order_rates(xm, v, u_r, vp):
     """(ẋ_m, v̇_m) of :func:`second_order_derivatives` from scalars: the engine's valve
     loop integrates the second-order valve on locals, with no arrays to bind."""
@@ -279,7 +279,7 @@ def second_order_null_state(vp, x_out):
 # --------------------------------------------------------------------------- orifices
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _soft_sqrt(z, p_tr):
     """(R, dR/dz): √z for z ≥ p_tr, else the C1 continuation 4√p_tr / (5 - (z/p_tr)²)."""
     if z >= p_tr:
@@ -291,7 +291,7 @@ def _soft_sqrt(z, p_tr):
     return 4.0 * rs / den, 8.0 * rs * y / (p_tr * den * den)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _orifice_flow(g, dp, p_tr):
     """Fixed turbulent orifice: (Φ, dΦ/dΔp) with g = C_d A √(2/ρ), regularised below p_tr."""
     a = abs(dp)
@@ -373,7 +373,7 @@ def main_spool_pressure(x_s, p_s, p_t, vp):
     return p, phi_m, pilot_flow_force(e1, e2, e3, e4, p, p_s, p_t, vp)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def pilot_flow_force(e1, e2, e3, e4, p_m, p_s, p_t, vp):
     """Steady axial flow force on the pilot spool F_ax (N), positive towards -x_s (eq. 3.14).
 
@@ -388,7 +388,7 @@ def pilot_flow_force(e1, e2, e3, e4, p_m, p_s, p_t, vp):
     return vp.k_ff * ((abs(e1) - abs(e2)) * r_s + (abs(e3) - abs(e4)) * r_t)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def coil_current(u_r, x_m, vp):
     """Torque-motor current i (A) of the P loop u = K_pm (u_r - K_ms x_m) (eq. 3.22), clipped."""
     u = vp.K_pm * (_clip_unit(u_r) - vp.K_ms * x_m)

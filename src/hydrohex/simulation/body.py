@@ -8,7 +8,7 @@ from numba import njit
 from hydrohex.mechanics import kernels as mk
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def jack_motion(x, mech, mw, qd):
     """Jack lengths (into ``mw.length``) and velocities (into ``qd``) of the rigid body."""
     mk.leg_geometry(x[0:6], mech, mw.rot, mw.q, mw.l, mw.length)
@@ -20,7 +20,7 @@ def jack_motion(x, mech, mw, qd):
         qd[i] = acc
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def sense(value, std, bias, step):
     """A sampled sensor reading: value + bias + Gaussian noise, then quantised."""
     v = value + bias

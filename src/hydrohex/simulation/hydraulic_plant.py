@@ -17,10 +17,13 @@ small steps without making the whole plant take them.
 Sign conventions: jack displacement q from mid-stroke (+ extends); chamber 1 grows with q;
 the leg force on the mechanics is A_p (P_1 − P_2) plus the end-stop force (+ extends).
 
-The valve and the line are blocks (:mod:`hydrohex.blocks`): their compiled functions
-travel in :class:`HydraulicParams` (``valve``, ``line``), so this module never asks which
-one it has. The functions ``legs_*`` at the end are the hydraulic leg set of the engine
-(:class:`hydrohex.simulation.kernels.LegSet`).
+The valve and the line are blocks (:mod:`hydrohex.blocks`). :func:`hydraulic_kernels`
+builds the hydraulic legs of one valve and one line: the kernels that call the blocks'
+functions are closures over them, compiled for that pair only, so that the blocks'
+functions are called (and inlined) directly in the hot loop, and cached like any kernel
+(the blocks' functions have stable identities, :mod:`hydrohex.core`). The functions that
+need neither block are module-level; :class:`HydraulicKernels` holds them all, including
+the leg set of the engine (:class:`hydrohex.simulation.kernels.LegSet`).
 """
 
 from __future__ import annotations
@@ -30,45 +33,24 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from hydrohex.core import identity, stable_identity
 from hydrohex.core.integrate import SIXTHS, rk4
 from hydrohex.core.layout import chamber_offset, leg_offset
 from hydrohex.hydraulics import actuator as ha
 from hydrohex.hydraulics import orifices as ho
 from hydrohex.simulation import body
+from hydrohex.simulation.kernels import LegSet
 
 #: Points of the supply-pressure table (a profile with fewer is padded with its last point).
 SUPPLY_POINTS = 16
 
 
-class ValveFunctions(NamedTuple):
-    """Compiled functions of a servo-valve block (one leg's valve, states from ``o``).
-
-    derivatives(x, o, u, p_s, p_t, p, dx) : the valve's state derivatives (u normalised).
-    spool_position(x, o, u, p) -> x_m (m) : its output.
-    """
-
-    derivatives: object
-    spool_position: object
-
-
-class LineFunctions(NamedTuple):
-    """Compiled functions of a transmission-line block (one line, states from ``o``).
-
-    inlet_pressure(x, o, p_out, p) -> pressure at the valve end (Pa), given the chamber's.
-    derivatives(x, o, p_out, phi_in, p, dx) : its state derivatives, given the inflow.
-    outlet_flow(x, o, phi_in, p) -> flow into the chamber (m³/s).
-    """
-
-    inlet_pressure: object
-    derivatives: object
-    outlet_flow: object
-
-
 class HydraulicParams(NamedTuple):
     """Packed hydraulic legs (all six identical).
 
-    valve, valve_params, n_valve : the servo-valve block, its parameters, its states per
-        leg.  line, lp, n_line : the line block, its parameters, its states per line.
+    valve_rates : the six valves as one block for the RK4 (:class:`HydraulicKernels`).
+    valve_params, n_valve : the servo-valve block's parameters, its states per leg.
+    lp, n_line : the line block's parameters, its states per line.
     n_leg : plant states per leg (2 n_line + 2).  x_max : main-spool stroke (m).
     neutral_length : jack length at mid-stroke (m).  p_t : return pressure (Pa abs).
     supply_times, supply_values : the supply pressure P_s(t) (s, Pa abs), piecewise linear,
@@ -77,11 +59,9 @@ class HydraulicParams(NamedTuple):
         constant outside; a repeated time is a step.
     """
 
-    valve: ValveFunctions
-    valve_rates: object  # valve_rates: the six valves as one block for rk4
+    valve_rates: object
     valve_params: object
     n_valve: int
-    line: LineFunctions
     lp: object
     n_line: int
     n_leg: int
@@ -95,7 +75,18 @@ class HydraulicParams(NamedTuple):
     supply_values: tuple
 
 
-@njit(cache=True, error_model="numpy")
+class HydraulicKernels(NamedTuple):
+    """The compiled hydraulic legs of one (valve, line) pair (:func:`hydraulic_kernels`)."""
+
+    legs: LegSet  # the engine's leg set
+    valve_rates: object  # (x, t, node, (h, command), dx): the six valves for the RK4
+    advance_valves: object  # see _advance_valves
+    leg_derivatives: object  # (x, o, q, qd, x_m, p_s, h, dx) -> force
+    port_pressures: object  # (x, o, h) -> (P_v1, P_v2)
+    rig_rates: object  # the single-actuator rig's six masses for the RK4
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def supply_pressure(t, times, values):
     """P_s(t) (Pa) from the piecewise-linear table; at a repeated time the later value holds."""
     n = len(times)
@@ -110,94 +101,14 @@ def supply_pressure(t, times, values):
     return values[k] + (values[k + 1] - values[k]) * (t - times[k]) / span
 
 
-@njit(cache=True, error_model="numpy")
-def valve_rates(x, t, node, ctx, dx):
-    """The six valves as one continuous block for :func:`~hydrohex.core.integrate.rk4`."""
-    h, command = ctx
-    p_s = supply_pressure(t, h.supply_times, h.supply_values)
-    for i in range(6):
-        h.valve.derivatives(x, i * h.n_valve, command[i], p_s, h.p_t, h.valve_params, dx)
-
-
-@njit(cache=True, error_model="numpy")
-def advance_valves(valve_x, command, t0, dt, n_nodes, per_node, h, k1, k2, k3, k4, xs,
-                   xm_nodes, ps_nodes):
-    """Integrate the six valves over one plant step ``[t0, t0 + dt]`` in place.
-
-    The step is cut into ``n_nodes`` equal intervals (twice the plant's sub-steps, so that
-    every Runge-Kutta stage time of the plant is a node) and each interval into
-    ``per_node`` RK4 steps of the valve. Writes x_m (m) at the nodes into ``xm_nodes``
-    (n_nodes + 1, 6) and P_s there into ``ps_nodes``. Returns False if a valve state
-    became non-finite.
-    """
-    h_node = dt / n_nodes
-    for k in range(n_nodes + 1):
-        ps_nodes[k] = supply_pressure(t0 + k * h_node, h.supply_times, h.supply_values)
-    nv = h.n_valve
-    vp = h.valve_params
-    for i in range(6):
-        xm_nodes[0, i] = h.valve.spool_position(valve_x, i * nv, command[i], vp)
-    ctx = (h, command)
-    for k in range(n_nodes):
-        if nv > 0:
-            rk4(h.valve_rates, valve_x, t0 + k * h_node, h_node / per_node, per_node, 0, ctx,
-                k1, k2, k3, k4, xs, SIXTHS)
-        for i in range(6):
-            xm_nodes[k + 1, i] = h.valve.spool_position(valve_x, i * nv, command[i], vp)
-    for m in range(valve_x.shape[0]):
-        if not np.isfinite(valve_x[m]):
-            return False
-    return True
-
-
-@njit(cache=True, error_model="numpy")
-def port_pressures(x, o, h):
-    """Pressures at the two valve ports (Pa abs) of the leg whose states start at ``x[o]``:
-    the lines' valve ends (the chambers without lines)."""
-    c = chamber_offset(o, h.n_line)
-    return (h.line.inlet_pressure(x, o, x[c], h.lp),
-            h.line.inlet_pressure(x, o + h.n_line, x[c + 1], h.lp))
-
-
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def leg_force(x, o, q, qd, h):
     """Force of the hydraulic jack on the mechanics (N, + extends): A_p (P_1 − P_2) + stops."""
     c = chamber_offset(o, h.n_line)
     return h.act.area * (x[c] - x[c + 1]) + ha.end_stop_force(q, qd, h.act)
 
 
-@njit(cache=True, error_model="numpy")
-def leg_derivatives(x, o, q, qd, x_m, p_s, h, dx):
-    """Continuous block of one hydraulic leg; returns its force on the mechanics (N).
-
-    Parameters
-    ----------
-    x, dx : plant state and its derivative; this leg's n_leg states start at offset ``o``:
-        [line 1 | line 2 | P_1, P_2] (offsets, not slices: no array views in the hot loop).
-    q, qd : jack displacement from mid-stroke (m) and velocity (m/s).
-    x_m : main-spool position (m).  p_s : supply pressure (Pa abs).
-
-    Implements eq. 3.3–3.6 (valve flows), 3.8 (lines), 3.1–3.2 (chambers).
-    """
-    n = h.n_line
-    c = chamber_offset(o, n)
-    p1 = x[c]
-    p2 = x[c + 1]
-    pv1, pv2 = port_pressures(x, o, h)
-    phi1, phi2 = ho.spool_flows(x_m, p_s, h.p_t, pv1, pv2, h.spool)
-    # line 2 carries the flow from the valve towards chamber 2: -Φ_p2
-    h.line.derivatives(x, o, p1, phi1, h.lp, dx)
-    h.line.derivatives(x, o + n, p2, -phi2, h.lp, dx)
-    into_1 = h.line.outlet_flow(x, o, phi1, h.lp)
-    out_of_2 = -h.line.outlet_flow(x, o + n, -phi2, h.lp)
-    dp1, dp2 = ha.chamber_derivatives(q, qd, p1, p2, into_1, out_of_2, p_s, h.p_t, h.act,
-                                      h.oil)
-    dx[c] = dp1
-    dx[c + 1] = dp2
-    return leg_force(x, o, q, qd, h)
-
-
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def floor_leg_pressures(x, o, h):
     """Project the chamber pressures onto p ≥ p_v after a step; returns the number floored."""
     k = chamber_offset(o, h.n_line)
@@ -209,25 +120,7 @@ def floor_leg_pressures(x, o, h):
     return hits
 
 
-# ------------------------------------------------------------- the hydraulic leg set
-
-
-@njit(cache=True, error_model="numpy")
-def legs_derivatives(x, node, plant, mw, qd, force, xm_nodes, ps_nodes, command, dx):
-    """Leg states' derivatives and leg forces (into ``force``); the spool positions of
-    this stage are ``xm_nodes[node]`` (``command`` is not used: the valves took it)."""
-    h = plant.hyd
-    body.jack_motion(x, plant.mech, mw, qd)
-    for i in range(6):
-        force[i] = leg_derivatives(x, leg_offset(i, h.n_leg), mw.length[i] - h.neutral_length,
-                                   qd[i], xm_nodes[node, i], ps_nodes[node], h, dx)
-
-
-@njit(cache=True, error_model="numpy")
-def legs_advance(w, t, dt, plant):
-    """Integrate the valves over the plant step (they run ahead of the plant's stages)."""
-    return advance_valves(w.valve_x, w.command, t, dt, 2 * plant.n_sub, plant.valve_per_node,
-                          plant.hyd, w.vk1, w.vk2, w.vk3, w.vk4, w.vxs, w.xm_nodes, w.ps_nodes)
+# ------------------------------------------- the leg set's functions that need no block
 
 
 @njit(cache=True, error_model="numpy")
@@ -236,28 +129,6 @@ def legs_after_substep(x, plant, counters):
     h = plant.hyd
     for i in range(6):
         counters[i, 0] += floor_leg_pressures(x, leg_offset(i, h.n_leg), h)
-
-
-@njit(cache=True, error_model="numpy")
-def legs_measure_inner(x, plant, w):
-    """Inner-loop sensors: jack velocity and displacement, load pressure, spool position."""
-    sp = plant.sensors
-    body.jack_motion(x, plant.mech, w.mech, w.qd)
-    h = plant.hyd
-    for i in range(6):
-        w.inner_measurement[12 + i] = w.qd[i]
-        w.inner_measurement[18 + i] = body.sense(w.mech.length[i], sp.q_std, sp.q_bias,
-                                                 sp.q_step) - h.neutral_length
-        o = leg_offset(i, h.n_leg)
-        if sp.p_at_chamber:
-            c = chamber_offset(o, h.n_line)
-            p_l = x[c] - x[c + 1]
-        else:
-            pv1, pv2 = port_pressures(x, o, h)
-            p_l = pv1 - pv2
-        w.inner_measurement[i] = body.sense(p_l, sp.p_std, sp.p_bias[i], sp.p_step)
-        w.inner_measurement[6 + i] = body.sense(w.xm_nodes[0, i], sp.xm_std, sp.xm_bias[i],
-                                                sp.xm_step)
 
 
 @njit(cache=True, error_model="numpy")
@@ -288,20 +159,180 @@ def legs_record(x, plant, w, row, t, rec_p1, rec_p2, rec_xm, rec_supply):
 
 
 @njit(cache=True, error_model="numpy")
-def legs_pressure_fault(x, plant):
-    """The first leg whose pressures left the physical range, or -1."""
-    h = plant.hyd
-    limit = plant.pressure_limit
-    for i in range(6):
-        o = leg_offset(i, h.n_leg)
-        pv1, pv2 = port_pressures(x, o, h)
-        c = chamber_offset(o, h.n_line)
-        if max(abs(pv1), abs(pv2), x[c], x[c + 1]) > limit:
-            return i
-    return -1
-
-
-@njit(cache=True, error_model="numpy")
 def legs_end_stop_depth(i, length, plant):
     """How deep jack ``i`` of length ``length`` is in an end-stop buffer (m; ≤ 0: not)."""
     return abs(length - plant.hyd.neutral_length) - plant.hyd.act.half_stroke
+
+
+# ------------------------------------------------ the kernels of one (valve, line) pair
+
+_BUILT: dict = {}
+
+
+def hydraulic_kernels(valve, line) -> HydraulicKernels:
+    """The compiled hydraulic legs for a valve block and a line block (their specs).
+
+    Built once per pair and process; numba compiles each closure on first use and caches
+    it on disk keyed on the blocks' identities (for the package's own blocks).
+    """
+    captured = (valve.derivatives, valve.spool_position, line.inlet_pressure,
+                line.derivatives, line.outlet_flow)
+    key = tuple(id(fn) for fn in captured)
+    if key not in _BUILT:
+        names = ",".join(identity(fn) for fn in captured)
+        _BUILT[key] = (_build(names, *captured), captured)  # captured: kept alive
+    return _BUILT[key][0]
+
+
+def _build(names, valve_derivatives, spool_position, inlet_pressure, line_derivatives,
+           outlet_flow) -> HydraulicKernels:
+    @njit(cache=True, error_model="numpy")
+    def valve_rates(x, t, node, ctx, dx):
+        """The six valves as one continuous block for :func:`~hydrohex.core.integrate.rk4`."""
+        h, command = ctx
+        p_s = supply_pressure(t, h.supply_times, h.supply_values)
+        for i in range(6):
+            valve_derivatives(x, i * h.n_valve, command[i], p_s, h.p_t, h.valve_params, dx)
+
+    @njit(cache=True, error_model="numpy")
+    def advance_valves(valve_x, command, t0, dt, n_nodes, per_node, h, k1, k2, k3, k4, xs,
+                       xm_nodes, ps_nodes):
+        """Integrate the six valves over one plant step ``[t0, t0 + dt]`` in place.
+
+        The step is cut into ``n_nodes`` equal intervals (twice the plant's sub-steps, so
+        that every Runge-Kutta stage time of the plant is a node) and each interval into
+        ``per_node`` RK4 steps of the valve. Writes x_m (m) at the nodes into ``xm_nodes``
+        (n_nodes + 1, 6) and P_s there into ``ps_nodes``. Returns False if a valve state
+        became non-finite.
+        """
+        h_node = dt / n_nodes
+        for k in range(n_nodes + 1):
+            ps_nodes[k] = supply_pressure(t0 + k * h_node, h.supply_times, h.supply_values)
+        nv = h.n_valve
+        vp = h.valve_params
+        for i in range(6):
+            xm_nodes[0, i] = spool_position(valve_x, i * nv, command[i], vp)
+        ctx = (h, command)
+        for k in range(n_nodes):
+            if nv > 0:
+                rk4(h.valve_rates, valve_x, t0 + k * h_node, h_node / per_node, per_node, 0,
+                    ctx, k1, k2, k3, k4, xs, SIXTHS)
+            for i in range(6):
+                xm_nodes[k + 1, i] = spool_position(valve_x, i * nv, command[i], vp)
+        for m in range(valve_x.shape[0]):
+            if not np.isfinite(valve_x[m]):
+                return False
+        return True
+
+    @njit(cache=True, inline="always", error_model="numpy")
+    def port_pressures(x, o, h):
+        """Pressures at the two valve ports (Pa abs) of the leg whose states start at
+        ``x[o]``: the lines' valve ends (the chambers without lines)."""
+        c = chamber_offset(o, h.n_line)
+        return (inlet_pressure(x, o, x[c], h.lp),
+                inlet_pressure(x, o + h.n_line, x[c + 1], h.lp))
+
+    @njit(cache=True, inline="always", error_model="numpy")
+    def leg_derivatives(x, o, q, qd, x_m, p_s, h, dx):
+        """Continuous block of one hydraulic leg; returns its force on the mechanics (N).
+
+        x, dx : plant state and its derivative; this leg's n_leg states start at offset
+        ``o``: [line 1 | line 2 | P_1, P_2] (offsets, not slices: no array views in the
+        hot loop). q, qd : jack displacement from mid-stroke (m) and velocity (m/s).
+        x_m : main-spool position (m).  p_s : supply pressure (Pa abs).
+
+        Implements eq. 3.3–3.6 (valve flows), 3.8 (lines), 3.1–3.2 (chambers).
+        """
+        n = h.n_line
+        c = chamber_offset(o, n)
+        p1 = x[c]
+        p2 = x[c + 1]
+        pv1, pv2 = port_pressures(x, o, h)
+        phi1, phi2 = ho.spool_flows(x_m, p_s, h.p_t, pv1, pv2, h.spool)
+        # line 2 carries the flow from the valve towards chamber 2: -Φ_p2
+        line_derivatives(x, o, p1, phi1, h.lp, dx)
+        line_derivatives(x, o + n, p2, -phi2, h.lp, dx)
+        into_1 = outlet_flow(x, o, phi1, h.lp)
+        out_of_2 = -outlet_flow(x, o + n, -phi2, h.lp)
+        dp1, dp2 = ha.chamber_derivatives(q, qd, p1, p2, into_1, out_of_2, p_s, h.p_t,
+                                          h.act, h.oil)
+        dx[c] = dp1
+        dx[c + 1] = dp2
+        return leg_force(x, o, q, qd, h)
+
+    @njit(cache=True, error_model="numpy")
+    def legs_derivatives(x, node, plant, mw, qd, force, xm_nodes, ps_nodes, command, dx):
+        """Leg states' derivatives and leg forces (into ``force``); the spool positions of
+        this stage are ``xm_nodes[node]`` (``command`` is not used: the valves took it)."""
+        h = plant.hyd
+        body.jack_motion(x, plant.mech, mw, qd)
+        for i in range(6):
+            force[i] = leg_derivatives(x, leg_offset(i, h.n_leg),
+                                       mw.length[i] - h.neutral_length, qd[i],
+                                       xm_nodes[node, i], ps_nodes[node], h, dx)
+
+    @njit(cache=True, error_model="numpy")
+    def legs_advance(w, t, dt, plant):
+        """Integrate the valves over the plant step (they run ahead of the plant's stages)."""
+        return advance_valves(w.valve_x, w.command, t, dt, 2 * plant.n_sub,
+                              plant.valve_per_node, plant.hyd, w.vk1, w.vk2, w.vk3, w.vk4,
+                              w.vxs, w.xm_nodes, w.ps_nodes)
+
+    @njit(cache=True, error_model="numpy")
+    def legs_measure_inner(x, plant, w):
+        """Inner-loop sensors: jack velocity and displacement, load pressure, spool
+        position."""
+        sp = plant.sensors
+        body.jack_motion(x, plant.mech, w.mech, w.qd)
+        h = plant.hyd
+        for i in range(6):
+            w.inner_measurement[12 + i] = w.qd[i]
+            w.inner_measurement[18 + i] = body.sense(w.mech.length[i], sp.q_std, sp.q_bias,
+                                                     sp.q_step) - h.neutral_length
+            o = leg_offset(i, h.n_leg)
+            if sp.p_at_chamber:
+                c = chamber_offset(o, h.n_line)
+                p_l = x[c] - x[c + 1]
+            else:
+                pv1, pv2 = port_pressures(x, o, h)
+                p_l = pv1 - pv2
+            w.inner_measurement[i] = body.sense(p_l, sp.p_std, sp.p_bias[i], sp.p_step)
+            w.inner_measurement[6 + i] = body.sense(w.xm_nodes[0, i], sp.xm_std,
+                                                    sp.xm_bias[i], sp.xm_step)
+
+    @njit(cache=True, error_model="numpy")
+    def legs_pressure_fault(x, plant):
+        """The first leg whose pressures left the physical range, or -1."""
+        h = plant.hyd
+        limit = plant.pressure_limit
+        for i in range(6):
+            o = leg_offset(i, h.n_leg)
+            pv1, pv2 = port_pressures(x, o, h)
+            c = chamber_offset(o, h.n_line)
+            if max(abs(pv1), abs(pv2), x[c], x[c + 1]) > limit:
+                return i
+        return -1
+
+    @njit(cache=True, error_model="numpy")
+    def rig_rates(x, t, node, ctx, dx):
+        """The six rigs (jacks on free masses) as one continuous block for the RK4."""
+        h, mass, xm_nodes, ps_nodes, force = ctx
+        for i in range(6):
+            force[i] = leg_derivatives(x, leg_offset(i, h.n_leg), x[i], x[6 + i],
+                                       xm_nodes[node, i], ps_nodes[node], h, dx)
+            dx[i] = x[6 + i]
+            dx[6 + i] = force[i] / mass
+
+    legs = LegSet(legs_derivatives, legs_advance, legs_after_substep, legs_measure_inner,
+                  legs_measured_force, legs_true_forces, legs_record, legs_pressure_fault,
+                  legs_end_stop_depth)
+    for fn in (legs_derivatives, legs_advance, legs_measure_inner, legs_pressure_fault,
+               valve_rates, advance_valves, leg_derivatives, port_pressures, rig_rates):
+        stable_identity(fn, names)
+    return HydraulicKernels(legs, valve_rates, advance_valves, leg_derivatives, port_pressures,
+                            rig_rates)
+
+
+for _fn in (legs_after_substep, legs_measured_force, legs_true_forces, legs_record,
+            legs_end_stop_depth):
+    stable_identity(_fn)

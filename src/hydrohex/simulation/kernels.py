@@ -178,7 +178,7 @@ def make_engine_work(n_state: int, n_valve: int = 0, n_sub: int = 1) -> EngineWo
     )
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def plant_rates(x, t, node, ctx, dx):
     """The plant as one continuous block for :func:`~hydrohex.core.integrate.rk4`: the legs,
     then the rigid body. ``ctx = (plant, mech work, q̇, forces, xm_nodes, ps_nodes, command)``.
@@ -197,7 +197,7 @@ def plant_derivatives(x, command, plant, w, node, dx):
                 dx)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def rk4_step(x, command, plant, w, t, dt):
     """``plant.n_sub`` classical Runge-Kutta sub-steps of the whole plant over ``dt``.
 
@@ -217,7 +217,7 @@ def seed_sensors(seed):
     np.random.seed(seed)  # noqa: NPY002 (numba's generator is seeded this way)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def measure(x, plant, w):
     """Outer-loop sensors into ``w.measurement``: jack lengths (position sensor), jack
     velocities and the leg set's force readings."""
@@ -246,7 +246,7 @@ def start_outer(x, plant, w, outer, state, p, reference):
     outer.init(state, w.measurement, reference, p)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _record(x, plant, w, row, t):
     body.jack_motion(x, plant.mech, w.mech, w.qd)
     plant.legs.true_forces(x, plant, w)
@@ -264,7 +264,7 @@ def _record(x, plant, w, row, t):
     plant.legs.record(x, plant, w, row, t, REC_P1, REC_P2, REC_XM, REC_SUPPLY)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _check(x, plant, w, full):
     """Return (status, leg) of the plant after a step.
 
@@ -296,7 +296,7 @@ def _check(x, plant, w, full):
     return STATUS_OK, -1
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def plant_step(x, t, dt, plant, w, full_check):
     """One plant step from ``t`` under the held command ``w.command``: the leg set's inputs,
     the RK4 sub-steps, the checks (``full_check`` at outer-loop ticks). Returns

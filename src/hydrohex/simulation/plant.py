@@ -87,11 +87,8 @@ def pack_hydraulics(params: MachineParameters, valve, line, n_line_modes: int,
                            dead_volume_2=act.dead_volume_2 + extra_volume)
     sup = params.supply
     return hp.HydraulicParams(
-        valve=hp.ValveFunctions(valve_spec.derivatives, valve_spec.spool_position),
-        valve_rates=hp.valve_rates,
+        valve_rates=hp.hydraulic_kernels(valve_spec, line_spec).valve_rates,
         valve_params=valve_spec.pack(params), n_valve=int(valve_spec.n_states),
-        line=hp.LineFunctions(line_spec.inlet_pressure, line_spec.derivatives,
-                              line_spec.outlet_flow),
         lp=lp, n_line=int(n_line), n_leg=StateLayout(True, int(n_line)).n_leg,
         x_max=float(params.main_spool.stroke_max_m),
         spool=pack_spool(params.main_spool, params.oil), act=act, oil=pack_oil(params.oil),

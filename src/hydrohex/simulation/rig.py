@@ -25,6 +25,7 @@ from hydrohex.parameters import MachineParameters
 from hydrohex.simulation import kernels as sk
 from hydrohex.simulation import plant
 from hydrohex.simulation import rig_kernels as rk
+from hydrohex.simulation.hydraulic_plant import hydraulic_kernels
 from hydrohex.simulation.run import SimulationError
 
 
@@ -67,9 +68,14 @@ def simulate_rig(machine: MachineParameters, controller: str = "indi", *,
     record = np.full((n_steps, rk.RIG_SIZE), np.nan)
     f_amp = amplitude * (machine.supply.supply_pressure_pa
                          - machine.supply.return_pressure_pa) * h.act.area
-    done = rk.run_rig(rk.rig_rates, x, valve_x, n_steps, period_s, float(mass_kg), f_amp,
-                      float(frequency_hz), sk.ControllerFunctions(spec.init, spec.step), state,
-                      params, h, per_node, record)
+    valve_spec, line_spec = blocks.resolve("valve", valve), blocks.resolve("line", line)
+    xm0 = np.array([valve_spec.spool_position(valve_x, i * h.n_valve, 0.0, h.valve_params)
+                    for i in range(6)])
+    kernels = hydraulic_kernels(valve_spec, line_spec)
+    done = rk.run_rig(kernels.rig_rates, kernels.advance_valves, xm0, x, valve_x, n_steps,
+                      period_s, float(mass_kg), f_amp, float(frequency_hz),
+                      sk.ControllerFunctions(spec.init, spec.step), state, params, h, per_node,
+                      record)
     if done < n_steps:
         raise SimulationError(f"rig with {controller} diverged at t = {done * period_s:.4f} s")
     t = np.arange(n_steps) * period_s

@@ -32,17 +32,6 @@ RIG_SIZE = 42
 
 
 @njit(cache=True, error_model="numpy")
-def rig_rates(x, t, node, ctx, dx):
-    """The six rigs as one continuous block for :func:`~hydrohex.core.integrate.rk4`."""
-    h, mass, xm_nodes, ps_nodes, force = ctx
-    for i in range(6):
-        force[i] = hp.leg_derivatives(x, leg_offset(i, h.n_leg), x[i], x[6 + i],
-                                      xm_nodes[node, i], ps_nodes[node], h, dx)
-        dx[i] = x[6 + i]
-        dx[6 + i] = force[i] / mass
-
-
-@njit(cache=True, error_model="numpy")
 def square_wave(t, amplitude, frequency_hz):
     """amplitude · sgn(cos 2π f t).
 
@@ -55,12 +44,13 @@ def square_wave(t, amplitude, frequency_hz):
 
 
 @njit(cache=True, error_model="numpy")
-def run_rig(rates, x, valve_x, n_steps, dt, mass, force_amplitude, frequency_hz, inner,
-            inner_state, inner_params, h, valve_per_node, record):
+def run_rig(rates, advance, xm0, x, valve_x, n_steps, dt, mass, force_amplitude, frequency_hz,
+            inner, inner_state, inner_params, h, valve_per_node, record):
     """Advance the rigs ``n_steps`` plant steps (inner loop every step); fill ``record``.
 
-    ``rates`` is :func:`rig_rates` (passed in: a compiled function handed on as a value
-    must arrive as an argument for the loop to be cached). ``inner`` is the controller's
+    ``rates`` and ``advance`` are the rig's RK4 block and the valves' integration of the
+    valve and line (:class:`~hydrohex.simulation.hydraulic_plant.HydraulicKernels`);
+    ``xm0`` (6,) the spool positions at the start. ``inner`` is the controller's
     :class:`~hydrohex.simulation.kernels.ControllerFunctions`.
     Returns the number of steps done (less than ``n_steps`` if the state became non-finite).
     """
@@ -70,6 +60,8 @@ def run_rig(rates, x, valve_x, n_steps, dt, mass, force_amplitude, frequency_hz,
     vk1, vk2, vk3, vk4, vxs = np.zeros(nv), np.zeros(nv), np.zeros(nv), np.zeros(nv), \
         np.zeros(nv)
     xm_nodes = np.zeros((3, 6))
+    for i in range(6):
+        xm_nodes[0, i] = xm0[i]  # the valves' outputs at the start
     ps_nodes = np.zeros(3)
     meas = np.zeros(sk.INNER_MEASUREMENT_SIZE)
     force_ref = np.zeros(6)
@@ -77,8 +69,6 @@ def run_rig(rates, x, valve_x, n_steps, dt, mass, force_amplitude, frequency_hz,
     command = np.zeros(6)
     force = np.zeros(6)
     diag = np.zeros(6)
-    for i in range(6):
-        xm_nodes[0, i] = h.valve.spool_position(valve_x, i * h.n_valve, 0.0, h.valve_params)
     ctx = (h, mass, xm_nodes, ps_nodes, force)
     for k in range(n_steps):
         t = k * dt
@@ -106,7 +96,7 @@ def run_rig(rates, x, valve_x, n_steps, dt, mass, force_amplitude, frequency_hz,
             row[RIG_COMMAND + i] = command[i]
             row[RIG_PSEUDO_CONTROL + i] = diag[i]
             row[RIG_POSITION + i] = x[i]
-        hp.advance_valves(valve_x, command, t, dt, 2, valve_per_node, h, vk1, vk2, vk3, vk4,
+        advance(valve_x, command, t, dt, 2, valve_per_node, h, vk1, vk2, vk3, vk4,
                           vxs, xm_nodes, ps_nodes)
         rk4(rates, x, t, dt, 1, 0, ctx, k1, k2, k3, k4, xs)
         total = 0.0

@@ -186,7 +186,7 @@ def pack_plant(scn: Scenario, n_sub: int = 1, valve_per_node: int = 1) -> sk.Pla
     return sk.PlantParams(
         mech=pack_mechanics(scn.machine, legless=not with_legs),
         with_legs=with_legs,
-        legs=actuator.legs,
+        legs=actuator.leg_set(scn.block("valve"), scn.block("line")),
         rates=sk.plant_rates,
         n_actuator_states=n_leg,
         jack_length_min_m=stroke.jack_length_min_m - stroke.buffer_length_m,
@@ -423,8 +423,9 @@ def initial_plant(scn: Scenario, jt):
     pl = pl._replace(n_sub=n_sub, valve_per_node=per_node)
     w = sk.make_engine_work(n_state, h.n_valve, n_sub)
     w.valve_x[:] = valve_x
+    spool_position = scn.block("valve").spool_position
     for i in range(6):
-        w.xm_nodes[:, i] = h.valve.spool_position(valve_x, i * h.n_valve, 0.0, h.valve_params)
+        w.xm_nodes[:, i] = spool_position(valve_x, i * h.n_valve, 0.0, h.valve_params)
     substeps = {"plant_substeps": n_sub, "plant_fastest_eigenvalue_per_s": lam_plant,
                 "valve_substeps": 2 * n_sub * per_node if h.n_valve else 0,
                 "valve_fastest_eigenvalue_per_s": lam_valve}
