@@ -9,11 +9,12 @@ from hydrohex import trajectories
 from hydrohex.parameters import pack_mechanics
 from hydrohex.simulation import Scenario
 from hydrohex.simulation import kernels as sk
-from hydrohex.simulation.run import _reference, initial_plant
+from hydrohex.simulation.run import _reference, engine_of, initial_plant
 
 
 @njit(cache=True)
-def _run(x, command, t0, dt, n_steps, plant, w, record_every, states, xm):
+def _run(steps, x, command, n0, dt, n_steps, plant, w, record_every, states, xm):
+    """The engine's own plant steps (every check at every step), recording on the way."""
     for i in range(6):
         w.command[i] = command[i]
     for n in range(n_steps):
@@ -21,9 +22,7 @@ def _run(x, command, t0, dt, n_steps, plant, w, record_every, states, xm):
             k = n // record_every
             states[k, :] = x
             xm[k, :] = w.xm_nodes[0, :]
-        plant.legs.advance(w, t0 + n * dt, dt, plant)
-        sk.rk4_step(x, command, plant, w, t0 + n * dt, dt)
-        status, _ = sk._check(x, plant, w, True)
+        status, _, _ = steps(x, n0 + n, 1, dt, 1, plant, w)
         if status != sk.STATUS_OK:
             return n
     return n_steps
@@ -37,14 +36,16 @@ def assembled(machine, **kwargs):
     return scn, *initial_plant(scn, jt)
 
 
-def step_open_loop(plant, x, w, command, duration_s, dt=2e-4, record_every=1, t0=0.0):
-    """Step the plant with a constant valve command; returns (times, states, spool)."""
+def step_open_loop(scn, plant, x, w, command, duration_s, dt=2e-4, record_every=1, t0=0.0):
+    """Step the plant of ``scn`` with a constant valve command; returns (times, states,
+    spool)."""
+    engine = engine_of(scn)
     n_steps = round(duration_s / dt)
     n_rec = -(-n_steps // record_every)
     states = np.full((n_rec, x.size), np.nan)
     xm = np.full((n_rec, 6), np.nan)
-    done = _run(x, np.asarray(command, dtype=float), t0, dt, n_steps, plant, w, record_every,
-                states, xm)
+    done = _run(engine.steps, x, np.asarray(command, dtype=float), round(t0 / dt), dt, n_steps,
+                plant, w, record_every, states, xm)
     if done != n_steps:
         raise RuntimeError(f"the plant left its stroke or diverged at step {done}")
     return np.arange(n_rec) * dt * record_every, states, xm

@@ -49,14 +49,14 @@ def _fit_frequency(t, y):
 def test_closed_valves_oscillate_at_the_oil_column_frequencies(srs, mech):
     freqs, shapes, mass = _linear_modes(srs, mech)
     assert 2 < freqs[0] < freqs[-1] < 60  # a heavy platform on 0.8 GPa oil springs
-    _, plant, x0, w, _ = assembled(srs, valve="ideal", line="none")
+    scn, plant, x0, w, _ = assembled(srs, valve="ideal", line="none")
     measured = []
     for k in range(6):
         x = x0.copy()
         x[6:12] = 2e-3 * 2 * np.pi * freqs[k] * shapes[:, k] / np.sqrt(
             shapes[:, k] @ shapes[:, k])
         w2 = w._replace(counters=np.zeros_like(w.counters))
-        t, states, _ = step_open_loop(plant, x, w2, np.zeros(6), 6.0 / freqs[k])
+        t, states, _ = step_open_loop(scn, plant, x, w2, np.zeros(6), 6.0 / freqs[k])
         modal = (states[:, 0:6] - x0[0:6]) @ mass @ shapes[:, k]
         measured.append(_fit_frequency(t, modal))
     np.testing.assert_allclose(measured, freqs, rtol=0.05)
@@ -120,8 +120,8 @@ def test_full_opening_drives_the_jacks_into_the_end_stops_which_hold(srs):
     the load they carry, v = v_0 √(1 − P_L/(P_s − P_t)) with the no-load v_0 of two edges in
     series and P_L the static load pressure (inverse dynamics at that pose), and stop in
     the buffers."""
-    _, plant, x0, w, _ = assembled(srs, valve="ideal", line="modal")
-    t, states, _ = step_open_loop(plant, x0.copy(), w, np.ones(6), 1.2, record_every=5)
+    scn, plant, x0, w, _ = assembled(srs, valve="ideal", line="modal")
+    t, states, _ = step_open_loop(scn, plant, x0.copy(), w, np.ones(6), 1.2, record_every=5)
     every = states[::10]
     lengths = np.array([mc.inverse_kinematics(s[0:6], plant.mech).lengths_m for s in every])
     speed = np.diff(lengths, axis=0) / (t[10] - t[0])

@@ -20,9 +20,8 @@ from hydrohex.core.integrate import numerical_jacobian
 from hydrohex.mechanics import joint_trajectory
 from hydrohex.simulation import Scenario
 from hydrohex.simulation import hydraulic_plant as hp
-from hydrohex.simulation import kernels as sk
 from hydrohex.simulation.plant import layout_of
-from hydrohex.simulation.run import initial_plant
+from hydrohex.simulation.run import engine_of, initial_plant
 
 
 class LinearPlant(NamedTuple):
@@ -48,6 +47,7 @@ def linearise(scn: Scenario, pose=None) -> LinearPlant:
     mech = pack_mechanics(scn.machine, legless=scn.mechanics == "legless")
     jt = joint_trajectory(t, pose[None, :], np.zeros((1, 6)), np.zeros((1, 6)), mech)
     pl, x0, w, _ = initial_plant(scn, jt)
+    engine = engine_of(scn)
     h = pl.hyd
     p_s = float(h.supply_values[0])
     w.ps_nodes[:] = p_s
@@ -56,12 +56,18 @@ def linearise(scn: Scenario, pose=None) -> LinearPlant:
 
     def f(x, u):
         w.xm_nodes[:] = u[None, :]
-        sk.plant_derivatives(x, zero, pl, w, 0, dx)
+        engine.plant_derivatives(x, zero, pl, w, 0, dx)
         return dx.copy()
+
+    def f_rows(xs):  # every perturbed state in one call into the compiled code
+        w.xm_nodes[:] = 0.0
+        out = np.zeros_like(xs)
+        engine.plant_derivatives_batch(xs, zero, pl, w, 0, out)
+        return out
 
     u0 = np.zeros(6)
     n = x0.size
-    a = numerical_jacobian(lambda x: f(x, u0), x0)
+    a = numerical_jacobian(f_rows, x0, batch=True)
     b = np.empty((n, 6))
     du = 1e-3 * h.x_max
     for j in range(6):

@@ -12,7 +12,6 @@ from hydrohex.simulation import kernels as sk
 FORCE_SOURCE_LEGS = sk.LegSet(*(getattr(fs, f"legs_{f}") for f in sk.LegSet._fields))
 for _fn in FORCE_SOURCE_LEGS:
     stable_identity(_fn)
-stable_identity(sk.plant_rates)  # travels in the plant's parameters, to the RK4
 
 FORCE_SOURCE = register(Actuator(
     name="force_source", description="ideal legs applying the commanded forces",

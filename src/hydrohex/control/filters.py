@@ -260,7 +260,7 @@ def frequency_response(coeffs, frequency_hz, period_s):
 # ------------------------------------------------------------------------------ kernels
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def sos_step(coeffs, state, u, y):
     """Filter one sample of every channel through the cascade (transposed direct form II).
 
@@ -326,7 +326,7 @@ def sos_init_steady(coeffs, state, u0):
             x = yk
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def diff_step(state, u, period_s, y):
     """Backward-difference derivative y = (u − u_prev) / T of every channel.
 

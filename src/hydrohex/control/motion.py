@@ -126,7 +126,7 @@ def feedforward_pd_step(state, measurement, reference, p, work, out):
             + p.kd[i] * (reference[24 + i] - measurement[6 + i])
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _measured_pose(state, measurement, p):
     """Forward kinematics of the measured q from the last solution (kept on failure)."""
     its = mk.forward_kinematics(measurement[0:6], state.pose, p.mech, 20, p.fk_tol, state.c)

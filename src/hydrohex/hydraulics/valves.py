@@ -373,7 +373,7 @@ def main_spool_pressure(x_s, p_s, p_t, vp):
     return p, phi_m, pilot_flow_force(e1, e2, e3, e4, p, p_s, p_t, vp)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def pilot_flow_force(e1, e2, e3, e4, p_m, p_s, p_t, vp):
     """Steady axial flow force on the pilot spool F_ax (N), positive towards -x_s (eq. 3.14).
 
@@ -388,7 +388,7 @@ def pilot_flow_force(e1, e2, e3, e4, p_m, p_s, p_t, vp):
     return vp.k_ff * ((abs(e1) - abs(e2)) * r_s + (abs(e3) - abs(e4)) * r_t)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def coil_current(u_r, x_m, vp):
     """Torque-motor current i (A) of the P loop u = K_pm (u_r - K_ms x_m) (eq. 3.22), clipped."""
     u = vp.K_pm * (_clip_unit(u_r) - vp.K_ms * x_m)

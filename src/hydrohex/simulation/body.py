@@ -8,7 +8,7 @@ from numba import njit
 from hydrohex.mechanics import kernels as mk
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def jack_motion(x, mech, mw, qd):
     """Jack lengths (into ``mw.length``) and velocities (into ``qd``) of the rigid body."""
     mk.leg_geometry(x[0:6], mech, mw.rot, mw.q, mw.l, mw.length)

@@ -34,7 +34,7 @@ import numpy as np
 from numba import njit
 
 from hydrohex.core import identity, stable_identity
-from hydrohex.core.integrate import SIXTHS, rk4
+from hydrohex.core.integrate import SIXTHS, rk4_for
 from hydrohex.core.layout import chamber_offset, leg_offset
 from hydrohex.hydraulics import actuator as ha
 from hydrohex.hydraulics import orifices as ho
@@ -48,7 +48,6 @@ SUPPLY_POINTS = 16
 class HydraulicParams(NamedTuple):
     """Packed hydraulic legs (all six identical).
 
-    valve_rates : the six valves as one block for the RK4 (:class:`HydraulicKernels`).
     valve_params, n_valve : the servo-valve block's parameters, its states per leg.
     lp, n_line : the line block's parameters, its states per line.
     n_leg : plant states per leg (2 n_line + 2).  x_max : main-spool stroke (m).
@@ -59,7 +58,6 @@ class HydraulicParams(NamedTuple):
         constant outside; a repeated time is a step.
     """
 
-    valve_rates: object
     valve_params: object
     n_valve: int
     lp: object
@@ -83,7 +81,7 @@ class HydraulicKernels(NamedTuple):
     advance_valves: object  # see _advance_valves
     leg_derivatives: object  # (x, o, q, qd, x_m, p_s, h, dx) -> force
     port_pressures: object  # (x, o, h) -> (P_v1, P_v2)
-    rig_rates: object  # the single-actuator rig's six masses for the RK4
+    rig_rk4: object  # the RK4 of the single-actuator rig (jacks on six free masses)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -101,14 +99,14 @@ def supply_pressure(t, times, values):
     return values[k] + (values[k + 1] - values[k]) * (t - times[k]) / span
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def leg_force(x, o, q, qd, h):
     """Force of the hydraulic jack on the mechanics (N, + extends): A_p (P_1 − P_2) + stops."""
     c = chamber_offset(o, h.n_line)
     return h.act.area * (x[c] - x[c + 1]) + ha.end_stop_force(q, qd, h.act)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def floor_leg_pressures(x, o, h):
     """Project the chamber pressures onto p ≥ p_v after a step; returns the number floored."""
     k = chamber_offset(o, h.n_line)
@@ -194,6 +192,9 @@ def _build(names, valve_derivatives, spool_position, inlet_pressure, line_deriva
         for i in range(6):
             valve_derivatives(x, i * h.n_valve, command[i], p_s, h.p_t, h.valve_params, dx)
 
+    stable_identity(valve_rates, names)  # before rk4_for names it
+    rk4 = rk4_for(valve_rates, SIXTHS)
+
     @njit(cache=True, error_model="numpy")
     def advance_valves(valve_x, command, t0, dt, n_nodes, per_node, h, k1, k2, k3, k4, xs,
                        xm_nodes, ps_nodes):
@@ -215,8 +216,8 @@ def _build(names, valve_derivatives, spool_position, inlet_pressure, line_deriva
         ctx = (h, command)
         for k in range(n_nodes):
             if nv > 0:
-                rk4(h.valve_rates, valve_x, t0 + k * h_node, h_node / per_node, per_node, 0,
-                    ctx, k1, k2, k3, k4, xs, SIXTHS)
+                rk4(valve_x, t0 + k * h_node, h_node / per_node, per_node, 0, ctx, k1, k2,
+                    k3, k4, xs)
             for i in range(6):
                 xm_nodes[k + 1, i] = spool_position(valve_x, i * nv, command[i], vp)
         for m in range(valve_x.shape[0]):
@@ -224,7 +225,7 @@ def _build(names, valve_derivatives, spool_position, inlet_pressure, line_deriva
                 return False
         return True
 
-    @njit(cache=True, inline="always", error_model="numpy")
+    @njit(cache=True, error_model="numpy")
     def port_pressures(x, o, h):
         """Pressures at the two valve ports (Pa abs) of the leg whose states start at
         ``x[o]``: the lines' valve ends (the chambers without lines)."""
@@ -232,7 +233,7 @@ def _build(names, valve_derivatives, spool_position, inlet_pressure, line_deriva
         return (inlet_pressure(x, o, x[c], h.lp),
                 inlet_pressure(x, o + h.n_line, x[c + 1], h.lp))
 
-    @njit(cache=True, inline="always", error_model="numpy")
+    @njit(cache=True, error_model="numpy")
     def leg_derivatives(x, o, q, qd, x_m, p_s, h, dx):
         """Continuous block of one hydraulic leg; returns its force on the mechanics (N).
 
@@ -327,10 +328,10 @@ def _build(names, valve_derivatives, spool_position, inlet_pressure, line_deriva
                   legs_measured_force, legs_true_forces, legs_record, legs_pressure_fault,
                   legs_end_stop_depth)
     for fn in (legs_derivatives, legs_advance, legs_measure_inner, legs_pressure_fault,
-               valve_rates, advance_valves, leg_derivatives, port_pressures, rig_rates):
+               advance_valves, leg_derivatives, port_pressures, rig_rates):
         stable_identity(fn, names)
     return HydraulicKernels(legs, valve_rates, advance_valves, leg_derivatives, port_pressures,
-                            rig_rates)
+                            rk4_for(rig_rates))
 
 
 for _fn in (legs_after_substep, legs_measured_force, legs_true_forces, legs_record,

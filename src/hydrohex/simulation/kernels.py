@@ -27,7 +27,8 @@ import numpy as np
 from numba import njit
 
 from hydrohex.control import force, motion
-from hydrohex.core.integrate import rk4
+from hydrohex.core import identity, stable_identity
+from hydrohex.core.integrate import rk4_for
 from hydrohex.mechanics import kernels as mk
 from hydrohex.simulation import body
 
@@ -120,12 +121,10 @@ class SensorParams(NamedTuple):
 
 
 class PlantParams(NamedTuple):
-    """Packed plant: mechanics truth, its variant, the leg set and its sub-steps."""
+    """Packed plant: mechanics truth, its variant, the leg set's parameters, sub-steps."""
 
     mech: mk.MechParams
     with_legs: bool
-    legs: LegSet
-    rates: object  # plant_rates: the plant as one block for rk4 (a compiled function)
     n_actuator_states: int
     jack_length_min_m: float  # physical stroke, buffers included
     jack_length_max_m: float
@@ -178,183 +177,238 @@ def make_engine_work(n_state: int, n_valve: int = 0, n_sub: int = 1) -> EngineWo
     )
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def plant_rates(x, t, node, ctx, dx):
-    """The plant as one continuous block for :func:`~hydrohex.core.integrate.rk4`: the legs,
-    then the rigid body. ``ctx = (plant, mech work, q̇, forces, xm_nodes, ps_nodes, command)``.
-    """
-    plant, mw, qd, force_, xm_nodes, ps_nodes, command = ctx
-    plant.legs.derivatives(x, node, plant, mw, qd, force_, xm_nodes, ps_nodes, command, dx)
-    mk.rigid_body_derivatives(x[0:12], force_, plant.mech, mw, plant.with_legs, dx[0:12])
-
-
-@njit(cache=True, error_model="numpy")
-def plant_derivatives(x, command, plant, w, node, dx):
-    """Continuous plant ``derivatives(x, u, p, dx)`` at the stage ``node`` of ``w.xm_nodes``
-    (for linearisation and the sub-step choice; the engine integrates :func:`plant_rates`).
-    """
-    plant_rates(x, 0.0, node, (plant, w.mech, w.qd, w.force, w.xm_nodes, w.ps_nodes, command),
-                dx)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def rk4_step(x, command, plant, w, t, dt):
-    """``plant.n_sub`` classical Runge-Kutta sub-steps of the whole plant over ``dt``.
-
-    The leg set must have advanced its inputs over the same step (``w.xm_nodes``). The
-    leg set's projections (the cavitation floor) follow each sub-step.
-    """
-    ctx = (plant, w.mech, w.qd, w.force, w.xm_nodes, w.ps_nodes, command)
-    h = dt / plant.n_sub
-    for sub in range(plant.n_sub):
-        rk4(plant.rates, x, t + sub * h, h, 1, 2 * sub, ctx, w.k1, w.k2, w.k3, w.k4, w.xs)
-        plant.legs.after_substep(x, plant, w.counters)
-
-
 @njit(cache=True)
 def seed_sensors(seed):
     """Seed the compiled generator that draws the sensor noise (reproducible runs)."""
     np.random.seed(seed)  # noqa: NPY002 (numba's generator is seeded this way)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def measure(x, plant, w):
-    """Outer-loop sensors into ``w.measurement``: jack lengths (position sensor), jack
-    velocities and the leg set's force readings."""
-    mw = w.mech
-    body.jack_motion(x, plant.mech, mw, w.qd)
-    sp = plant.sensors
-    for i in range(6):
-        w.measurement[i] = body.sense(mw.length[i], sp.q_std, sp.q_bias, sp.q_step)
-        w.measurement[6 + i] = w.qd[i]
-        w.measurement[12 + i] = plant.legs.measured_force(i, plant, w)
+class Engine(NamedTuple):
+    """The compiled engine of one leg set (:func:`engine_for`)."""
+
+    run_chunk: object
+    steps: object
+    start_inner: object
+    start_outer: object
+    measure: object
+    measure_inner: object
+    plant_derivatives: object
+    plant_derivatives_batch: object
 
 
-@njit(cache=True, error_model="numpy")
-def start_inner(x, plant, w, inner, state, p):
-    """Measure the initial plant and start the inner controller's memory in steady state."""
-    plant.legs.measure_inner(x, plant, w)
-    for i in range(6):
-        w.force_ref[i] = plant.legs.measured_force(i, plant, w)
-    inner.init(state, w.inner_measurement, w.force_ref, p)
+_BUILT: dict = {}
 
 
-@njit(cache=True, error_model="numpy")
-def start_outer(x, plant, w, outer, state, p, reference):
-    """Measure the initial plant and start the outer controller's filters at rest on it."""
-    measure(x, plant, w)
-    outer.init(state, w.measurement, reference, p)
+def engine_for(legs: LegSet) -> Engine:
+    """The engine compiled for a leg set: its functions are called directly (and inlined)
+    in the hot loop; the controllers arrive as arguments (called once per tick)."""
+    key = tuple(id(fn) for fn in legs)
+    if key not in _BUILT:
+        _BUILT[key] = (_build(legs), legs)
+    return _BUILT[key][0]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _record(x, plant, w, row, t):
-    body.jack_motion(x, plant.mech, w.mech, w.qd)
-    plant.legs.true_forces(x, plant, w)
-    for j in range(12):
-        row[REC_POSE + j] = x[j]
-    for i in range(6):
-        row[REC_Q + i] = w.mech.length[i]
-        row[REC_QD + i] = w.qd[i]
-        row[REC_FORCE_REF + i] = w.force_ref[i]
-        row[REC_FORCE + i] = w.force[i]
-        row[REC_COMMAND + i] = w.command[i]
-        row[REC_PL_MEASURED + i] = w.inner_measurement[i]
-        row[REC_PSEUDO_CONTROL + i] = w.diag[i]
-        row[REC_XM_MEASURED + i] = w.inner_measurement[6 + i]
-    plant.legs.record(x, plant, w, row, t, REC_P1, REC_P2, REC_XM, REC_SUPPLY)
+def _build(legs: LegSet) -> Engine:
+    (legs_derivatives, legs_advance, legs_after_substep, legs_measure_inner,
+     legs_measured_force, legs_true_forces, legs_record, legs_pressure_fault,
+     legs_end_stop_depth) = legs
+    tag = ",".join(identity(fn) for fn in legs)
 
+    @njit(cache=True, error_model="numpy")
+    def plant_rates(x, t, node, ctx, dx):
+        """The plant as one continuous block for the RK4: the legs, then the rigid body.
+        ``ctx = (plant, mech work, q̇, forces, xm_nodes, ps_nodes, command)``."""
+        plant, mw, qd, force_, xm_nodes, ps_nodes, command = ctx
+        legs_derivatives(x, node, plant, mw, qd, force_, xm_nodes, ps_nodes, command, dx)
+        mk.rigid_body_derivatives(x[0:12], force_, plant.mech, mw, plant.with_legs, dx[0:12])
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _check(x, plant, w, full):
-    """Return (status, leg) of the plant after a step.
+    stable_identity(plant_rates, tag)  # before rk4_for names it
+    rk4 = rk4_for(plant_rates)
 
-    Every step: the state is finite. With ``full`` (every outer-loop tick): pressures in the
-    physical range, jacks inside their physical stroke, and the end-stop contacts counted.
-    """
-    total = 0.0
-    for j in range(x.shape[0]):
-        total += x[j]
-    if not np.isfinite(total):  # NaN and inf propagate into the sum: search only then
+    @njit(cache=True, error_model="numpy")
+    def plant_derivatives(x, command, plant, w, node, dx):
+        """Continuous plant ``derivatives(x, u, p, dx)`` at the stage ``node`` of
+        ``w.xm_nodes`` (for linearisation and the sub-step choice)."""
+        plant_rates(x, 0.0, node, (plant, w.mech, w.qd, w.force, w.xm_nodes, w.ps_nodes,
+                                   command), dx)
+
+    @njit(cache=True, error_model="numpy")
+    def plant_derivatives_batch(xs, command, plant, w, node, out):
+        """:func:`plant_derivatives` of every row of ``xs`` into the rows of ``out``."""
+        x, dx = np.zeros(xs.shape[1]), np.zeros(xs.shape[1])
+        for r in range(xs.shape[0]):
+            for j in range(xs.shape[1]):
+                x[j] = xs[r, j]
+            plant_rates(x, 0.0, node, (plant, w.mech, w.qd, w.force, w.xm_nodes,
+                                       w.ps_nodes, command), dx)
+            for j in range(xs.shape[1]):
+                out[r, j] = dx[j]
+
+    @njit(cache=True, error_model="numpy")
+    def rk4_step(x, command, plant, w, t, dt):
+        """``plant.n_sub`` classical Runge-Kutta sub-steps of the whole plant over ``dt``.
+
+        The leg set must have advanced its inputs over the same step (``w.xm_nodes``). The
+        leg set's projections (the cavitation floor) follow each sub-step.
+        """
+        ctx = (plant, w.mech, w.qd, w.force, w.xm_nodes, w.ps_nodes, command)
+        h = dt / plant.n_sub
+        for sub in range(plant.n_sub):
+            rk4(x, t + sub * h, h, 1, 2 * sub, ctx, w.k1, w.k2, w.k3, w.k4, w.xs)
+            legs_after_substep(x, plant, w.counters)
+
+    @njit(cache=True, error_model="numpy")
+    def measure(x, plant, w):
+        """Outer-loop sensors into ``w.measurement``: jack lengths (position sensor), jack
+        velocities and the leg set's force readings."""
+        mw = w.mech
+        body.jack_motion(x, plant.mech, mw, w.qd)
+        sp = plant.sensors
+        for i in range(6):
+            w.measurement[i] = body.sense(mw.length[i], sp.q_std, sp.q_bias, sp.q_step)
+            w.measurement[6 + i] = w.qd[i]
+            w.measurement[12 + i] = legs_measured_force(i, plant, w)
+
+    @njit(cache=True, error_model="numpy")
+    def measure_outer(x, plant, w):
+        measure(x, plant, w)
+
+    @njit(cache=True, error_model="numpy")
+    def measure_inner(x, plant, w):
+        legs_measure_inner(x, plant, w)
+
+    @njit(cache=True, error_model="numpy")
+    def start_inner(x, plant, w, inner, state, p):
+        """Measure the initial plant and start the inner controller's memory in steady
+        state."""
+        legs_measure_inner(x, plant, w)
+        for i in range(6):
+            w.force_ref[i] = legs_measured_force(i, plant, w)
+        inner.init(state, w.inner_measurement, w.force_ref, p)
+
+    @njit(cache=True, error_model="numpy")
+    def start_outer(x, plant, w, outer, state, p, reference):
+        """Measure the initial plant and start the outer controller's filters at rest on
+        it."""
+        measure(x, plant, w)
+        outer.init(state, w.measurement, reference, p)
+
+    @njit(cache=True, error_model="numpy")
+    def record_row(x, plant, w, row, t):
+        body.jack_motion(x, plant.mech, w.mech, w.qd)
+        legs_true_forces(x, plant, w)
+        for j in range(12):
+            row[REC_POSE + j] = x[j]
+        for i in range(6):
+            row[REC_Q + i] = w.mech.length[i]
+            row[REC_QD + i] = w.qd[i]
+            row[REC_FORCE_REF + i] = w.force_ref[i]
+            row[REC_FORCE + i] = w.force[i]
+            row[REC_COMMAND + i] = w.command[i]
+            row[REC_PL_MEASURED + i] = w.inner_measurement[i]
+            row[REC_PSEUDO_CONTROL + i] = w.diag[i]
+            row[REC_XM_MEASURED + i] = w.inner_measurement[6 + i]
+        legs_record(x, plant, w, row, t, REC_P1, REC_P2, REC_XM, REC_SUPPLY)
+
+    @njit(cache=True, error_model="numpy")
+    def check(x, plant, w, full):
+        """Return (status, leg) of the plant after a step.
+
+        Every step: the state is finite. With ``full`` (every outer-loop tick): pressures
+        in the physical range, jacks inside their physical stroke, and the end-stop
+        contacts counted.
+        """
+        total = 0.0
         for j in range(x.shape[0]):
-            if not np.isfinite(x[j]):
-                leg = (j - 12) // plant.n_actuator_states if j >= 12 else -1
-                return STATUS_NONFINITE, leg
-    if not full:
+            total += x[j]
+        if not np.isfinite(total):  # NaN and inf propagate into the sum: search only then
+            for j in range(x.shape[0]):
+                if not np.isfinite(x[j]):
+                    leg = (j - 12) // plant.n_actuator_states if j >= 12 else -1
+                    return STATUS_NONFINITE, leg
+        if not full:
+            return STATUS_OK, -1
+        leg = legs_pressure_fault(x, plant)
+        if leg >= 0:
+            return STATUS_PRESSURE, leg
+        mw = w.mech
+        mk.leg_geometry(x[0:6], plant.mech, mw.rot, mw.q, mw.l, mw.length)
+        for i in range(6):
+            if mw.length[i] < plant.jack_length_min_m or mw.length[i] > plant.jack_length_max_m:
+                return STATUS_STROKE, i
+            depth = legs_end_stop_depth(i, mw.length[i], plant)
+            if depth > 0.0:
+                w.counters[i, CNT_END_STOP_TICKS] += 1
+                w.counters[i, CNT_END_STOP_DEPTH] = max(w.counters[i, CNT_END_STOP_DEPTH],
+                                                        depth)
         return STATUS_OK, -1
-    leg = plant.legs.pressure_fault(x, plant)
-    if leg >= 0:
-        return STATUS_PRESSURE, leg
-    mw = w.mech
-    mk.leg_geometry(x[0:6], plant.mech, mw.rot, mw.q, mw.l, mw.length)
-    for i in range(6):
-        if mw.length[i] < plant.jack_length_min_m or mw.length[i] > plant.jack_length_max_m:
-            return STATUS_STROKE, i
-        depth = plant.legs.end_stop_depth(i, mw.length[i], plant)
-        if depth > 0.0:
-            w.counters[i, CNT_END_STOP_TICKS] += 1
-            w.counters[i, CNT_END_STOP_DEPTH] = max(w.counters[i, CNT_END_STOP_DEPTH], depth)
-    return STATUS_OK, -1
 
+    @njit(cache=True, error_model="numpy")
+    def plant_step(x, t, dt, plant, w, full_check):
+        """One plant step from ``t`` under the held command ``w.command``: the leg set's
+        inputs, the RK4 sub-steps, the checks (``full_check`` at outer-loop ticks).
+        Returns ``(status, leg)``."""
+        if not legs_advance(w, t, dt, plant):
+            nv = w.valve_x.shape[0] // 6
+            for m in range(w.valve_x.shape[0]):
+                if not np.isfinite(w.valve_x[m]):
+                    return STATUS_VALVE, m // nv
+        rk4_step(x, w.command, plant, w, t, dt)
+        return check(x, plant, w, full_check)
 
-@njit(cache=True, inline="always", error_model="numpy")
-def plant_step(x, t, dt, plant, w, full_check):
-    """One plant step from ``t`` under the held command ``w.command``: the leg set's inputs,
-    the RK4 sub-steps, the checks (``full_check`` at outer-loop ticks). Returns
-    ``(status, leg)``."""
-    if not plant.legs.advance(w, t, dt, plant):
-        nv = w.valve_x.shape[0] // 6
-        for m in range(w.valve_x.shape[0]):
-            if not np.isfinite(w.valve_x[m]):
-                return STATUS_VALVE, m // nv
-    rk4_step(x, w.command, plant, w, t, dt)
-    return _check(x, plant, w, full_check)
+    @njit(cache=True, error_model="numpy")
+    def steps(x, step_begin, n_steps, dt, outer_every, plant, w):
+        """``n_steps`` plant steps under the held command ``w.command`` (no controllers:
+        the steppable plant). Returns ``(status, step, leg)`` as :func:`run_chunk`."""
+        for n in range(step_begin, step_begin + n_steps):
+            status, leg = plant_step(x, n * dt, dt, plant, w, (n + 1) % outer_every == 0)
+            if status != STATUS_OK:
+                return status, n + 1, leg
+        return STATUS_OK, step_begin + n_steps, -1
 
+    @njit(cache=True, error_model="numpy")
+    def run_chunk(x, step_begin, step_end, dt, outer_every, inner_every, reference,
+                  outer, outer_state, outer_params, inner, inner_state, inner_params,
+                  plant, w, record_every, record):
+        """Advance the closed loop from plant step ``step_begin`` to ``step_end``.
 
-@njit(cache=True, error_model="numpy")
-def steps(x, step_begin, n_steps, dt, outer_every, plant, w):
-    """``n_steps`` plant steps under the held command ``w.command`` (no controllers: the
-    steppable plant). Returns ``(status, step, leg)`` as :func:`run_chunk`."""
-    for n in range(step_begin, step_begin + n_steps):
-        status, leg = plant_step(x, n * dt, dt, plant, w, (n + 1) % outer_every == 0)
-        if status != STATUS_OK:
-            return status, n + 1, leg
-    return STATUS_OK, step_begin + n_steps, -1
+        ``outer`` and ``inner`` are the controllers' :class:`ControllerFunctions`.
+        ``reference[k]`` is the outer controller's reference at its k-th tick. A record
+        row is written before the step whose index is a multiple of ``record_every``.
+        Returns ``(status, step, leg)``: the step where it stopped and the leg involved
+        (-1 for none).
+        """
+        for n in range(step_begin, step_end):
+            t = n * dt
+            inner_tick = n % inner_every == 0
+            if inner_tick:
+                legs_measure_inner(x, plant, w)  # first: the outer loop reads the same P_L
+            if n % outer_every == 0:
+                measure(x, plant, w)
+                outer.step(outer_state, w.measurement, reference[n // outer_every],
+                           outer_params, w.ctrl, w.force_ref)
+                for i in range(6):
+                    w.qd_ref[i] = reference[n // outer_every, 24 + i]
+                    if not np.isfinite(w.force_ref[i]):
+                        return STATUS_FORCE_REF, n, i
+            if inner_tick:
+                inner.step(inner_state, w.inner_measurement, w.force_ref, w.qd_ref,
+                           inner_params, w.command, w.diag)
+                for i in range(6):
+                    w.command[i] += w.command_offset[i]
+                    if not np.isfinite(w.command[i]):
+                        return STATUS_COMMAND, n, i
+            if n % record_every == 0:
+                record_row(x, plant, w, record[n // record_every], t)
+            status, leg = plant_step(x, t, dt, plant, w, (n + 1) % outer_every == 0)
+            if status != STATUS_OK:
+                return status, n + 1, leg
+        return STATUS_OK, step_end, -1
 
-
-@njit(cache=True, error_model="numpy")
-def run_chunk(x, step_begin, step_end, dt, outer_every, inner_every, reference,
-              outer, outer_state, outer_params, inner, inner_state, inner_params,
-              plant, w, record_every, record):
-    """Advance the closed loop from plant step ``step_begin`` to ``step_end``.
-
-    ``outer`` and ``inner`` are the controllers' :class:`ControllerFunctions`.
-    ``reference[k]`` is the outer controller's reference at its k-th tick. A record row is
-    written before the step whose index is a multiple of ``record_every``. Returns
-    ``(status, step, leg)``: the step where it stopped and the leg involved (-1 for none).
-    """
-    for n in range(step_begin, step_end):
-        t = n * dt
-        inner_tick = n % inner_every == 0
-        if inner_tick:
-            plant.legs.measure_inner(x, plant, w)  # first: the outer loop reads the same P_L
-        if n % outer_every == 0:
-            measure(x, plant, w)
-            outer.step(outer_state, w.measurement, reference[n // outer_every], outer_params,
-                       w.ctrl, w.force_ref)
-            for i in range(6):
-                w.qd_ref[i] = reference[n // outer_every, 24 + i]
-                if not np.isfinite(w.force_ref[i]):
-                    return STATUS_FORCE_REF, n, i
-        if inner_tick:
-            inner.step(inner_state, w.inner_measurement, w.force_ref, w.qd_ref, inner_params,
-                       w.command, w.diag)
-            for i in range(6):
-                w.command[i] += w.command_offset[i]
-                if not np.isfinite(w.command[i]):
-                    return STATUS_COMMAND, n, i
-        if n % record_every == 0:
-            _record(x, plant, w, record[n // record_every], t)
-        status, leg = plant_step(x, t, dt, plant, w, (n + 1) % outer_every == 0)
-        if status != STATUS_OK:
-            return status, n + 1, leg
-    return STATUS_OK, step_end, -1
+    functions = (plant_derivatives, plant_derivatives_batch, rk4_step, measure,
+                 measure_outer, measure_inner, start_inner, start_outer, record_row, check,
+                 plant_step, steps, run_chunk)
+    for fn in functions:
+        stable_identity(fn, tag)
+    return Engine(run_chunk, steps, start_inner, start_outer, measure_outer, measure_inner,
+                  plant_derivatives, plant_derivatives_batch)

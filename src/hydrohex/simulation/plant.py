@@ -87,7 +87,6 @@ def pack_hydraulics(params: MachineParameters, valve, line, n_line_modes: int,
                            dead_volume_2=act.dead_volume_2 + extra_volume)
     sup = params.supply
     return hp.HydraulicParams(
-        valve_rates=hp.hydraulic_kernels(valve_spec, line_spec).valve_rates,
         valve_params=valve_spec.pack(params), n_valve=int(valve_spec.n_states),
         lp=lp, n_line=int(n_line), n_leg=StateLayout(True, int(n_line)).n_leg,
         x_max=float(params.main_spool.stroke_max_m),
@@ -149,8 +148,8 @@ def initial_leg_states(h: hp.HydraulicParams, valve, line, leg_forces: np.ndarra
             valve_x[layout.valve(i)] = valve_spec.null_state(h.valve_params, p_s, h.p_t)
 
 
-def fastest_plant_eigenvalue(plant: sk.PlantParams, x0: np.ndarray, p_s: float,
-                             line, extreme_pose: np.ndarray | None = None) -> float:
+def fastest_plant_eigenvalue(engine: sk.Engine, plant: sk.PlantParams, x0: np.ndarray,
+                             p_s: float, line, extreme_pose: np.ndarray | None = None) -> float:
     """Largest |λ| (1/s) of the plant Jacobian over representative operating points.
 
     Points: the initial state with the spool at null and at ± full opening, and the states
@@ -159,27 +158,28 @@ def fastest_plant_eigenvalue(plant: sk.PlantParams, x0: np.ndarray, p_s: float,
     (the reference's pose farthest from mid-stroke, where a chamber is smallest and
     stiffest).
     """
-    best = _fastest_at(plant, x0, p_s, line)
+    best = _fastest_at(engine, plant, x0, p_s, line)
     if extreme_pose is not None:
         x = x0.copy()
         x[0:6] = extreme_pose
         x[6:12] = 0.0
-        best = max(best, _fastest_at(plant, x, p_s, line))
+        best = max(best, _fastest_at(engine, plant, x, p_s, line))
     return best
 
 
-def _fastest_at(plant: sk.PlantParams, x0: np.ndarray, p_s: float, line) -> float:
+def _fastest_at(engine: sk.Engine, plant: sk.PlantParams, x0: np.ndarray, p_s: float,
+                line) -> float:
     h = plant.hyd
     line_spec = blocks.resolve("line", line)
     layout = layout_of(h)
     w = sk.make_engine_work(x0.size, h.n_valve, 1)
     w.ps_nodes[:] = p_s
     zero = np.zeros(6)
-    dx = np.zeros(x0.size)
 
-    def fun(x):
-        sk.plant_derivatives(x, zero, plant, w, 0, dx)
-        return dx.copy()
+    def fun(xs):
+        out = np.zeros_like(xs)
+        engine.plant_derivatives_batch(xs, zero, plant, w, 0, out)
+        return out
 
     points = []
     for opening in (0.0, 1.0, -1.0):
@@ -197,7 +197,8 @@ def _fastest_at(plant: sk.PlantParams, x0: np.ndarray, p_s: float, line) -> floa
     fastest = 0.0
     for x, opening in points:
         w.xm_nodes[:] = opening * h.x_max
-        fastest = max(fastest, float(np.abs(np.linalg.eigvals(numerical_jacobian(fun, x))).max()))
+        jac = numerical_jacobian(fun, x, batch=True)
+        fastest = max(fastest, float(np.abs(np.linalg.eigvals(jac)).max()))
     return fastest
 
 

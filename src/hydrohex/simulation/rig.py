@@ -72,7 +72,7 @@ def simulate_rig(machine: MachineParameters, controller: str = "indi", *,
     xm0 = np.array([valve_spec.spool_position(valve_x, i * h.n_valve, 0.0, h.valve_params)
                     for i in range(6)])
     kernels = hydraulic_kernels(valve_spec, line_spec)
-    done = rk.run_rig(kernels.rig_rates, kernels.advance_valves, xm0, x, valve_x, n_steps,
+    done = rk.run_rig(kernels.rig_rk4, kernels.advance_valves, xm0, x, valve_x, n_steps,
                       period_s, float(mass_kg), f_amp, float(frequency_hz),
                       sk.ControllerFunctions(spec.init, spec.step), state, params, h, per_node,
                       record)

@@ -15,7 +15,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from hydrohex.core.integrate import rk4
 from hydrohex.core.layout import chamber_offset, leg_offset
 from hydrohex.simulation import hydraulic_plant as hp
 from hydrohex.simulation import kernels as sk
@@ -44,12 +43,12 @@ def square_wave(t, amplitude, frequency_hz):
 
 
 @njit(cache=True, error_model="numpy")
-def run_rig(rates, advance, xm0, x, valve_x, n_steps, dt, mass, force_amplitude, frequency_hz,
+def run_rig(rk4, advance, xm0, x, valve_x, n_steps, dt, mass, force_amplitude, frequency_hz,
             inner, inner_state, inner_params, h, valve_per_node, record):
     """Advance the rigs ``n_steps`` plant steps (inner loop every step); fill ``record``.
 
-    ``rates`` and ``advance`` are the rig's RK4 block and the valves' integration of the
-    valve and line (:class:`~hydrohex.simulation.hydraulic_plant.HydraulicKernels`);
+    ``rk4`` and ``advance`` are the rig's RK4 and the valves' integration of the valve and
+    line (:class:`~hydrohex.simulation.hydraulic_plant.HydraulicKernels`);
     ``xm0`` (6,) the spool positions at the start. ``inner`` is the controller's
     :class:`~hydrohex.simulation.kernels.ControllerFunctions`.
     Returns the number of steps done (less than ``n_steps`` if the state became non-finite).
@@ -98,7 +97,7 @@ def run_rig(rates, advance, xm0, x, valve_x, n_steps, dt, mass, force_amplitude,
             row[RIG_POSITION + i] = x[i]
         advance(valve_x, command, t, dt, 2, valve_per_node, h, vk1, vk2, vk3, vk4,
                           vxs, xm_nodes, ps_nodes)
-        rk4(rates, x, t, dt, 1, 0, ctx, k1, k2, k3, k4, xs)
+        rk4(x, t, dt, 1, 0, ctx, k1, k2, k3, k4, xs)
         total = 0.0
         for j in range(n):
             total += x[j]

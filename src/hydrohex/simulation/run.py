@@ -186,8 +186,6 @@ def pack_plant(scn: Scenario, n_sub: int = 1, valve_per_node: int = 1) -> sk.Pla
     return sk.PlantParams(
         mech=pack_mechanics(scn.machine, legless=not with_legs),
         with_legs=with_legs,
-        legs=actuator.leg_set(scn.block("valve"), scn.block("line")),
-        rates=sk.plant_rates,
         n_actuator_states=n_leg,
         jack_length_min_m=stroke.jack_length_min_m - stroke.buffer_length_m,
         jack_length_max_m=stroke.jack_length_max_m + stroke.buffer_length_m,
@@ -217,6 +215,7 @@ class Assembly:
     :class:`~hydrohex.simulation.steppable.Plant` hand to the compiled functions."""
 
     scenario: Scenario
+    engine: sk.Engine
     plant: sk.PlantParams
     x: np.ndarray
     work: sk.EngineWork
@@ -266,9 +265,10 @@ def assemble(scn: Scenario) -> Assembly:
     outer = sk.ControllerFunctions(outer_spec.init, outer_spec.step)
     if pl.n_actuator_states:
         w.command_offset[:] = scn.valve_offsets
+    engine = engine_of(scn)
     sk.seed_sensors(int(scn.seed))
-    _checked(inner_spec, sk.start_inner, x, pl, w, inner, inner_state, inner_params)
-    _checked(outer_spec, sk.start_outer, x, pl, w, outer, outer_state, outer_params,
+    _checked(inner_spec, engine.start_inner, x, pl, w, inner, inner_state, inner_params)
+    _checked(outer_spec, engine.start_outer, x, pl, w, outer, outer_state, outer_params,
              reference[0])
     out = np.zeros(6)
     _checked(outer_spec, outer_spec.step, copy.deepcopy(outer_state), w.measurement.copy(),
@@ -277,9 +277,14 @@ def assemble(scn: Scenario) -> Assembly:
     _checked(inner_spec, inner_spec.step, copy.deepcopy(inner_state),
              w.inner_measurement.copy(), out, reference[0, 24:30].copy(), inner_params,
              out.copy(), np.zeros(6))
-    return Assembly(scn, pl, x, w, substeps, jt, reference, ref_mech, inner, inner_params,
-                    inner_state, outer, outer_params, outer_state, n_steps, outer_every,
-                    inner_every, record_every)
+    return Assembly(scn, engine, pl, x, w, substeps, jt, reference, ref_mech, inner,
+                    inner_params, inner_state, outer, outer_params, outer_state, n_steps,
+                    outer_every, inner_every, record_every)
+
+
+def engine_of(scn: Scenario) -> sk.Engine:
+    """The compiled engine for the scenario's leg set (and its valve and line)."""
+    return sk.engine_for(scn.block("actuator").leg_set(scn.block("valve"), scn.block("line")))
 
 
 def _finite(spec, out: np.ndarray, what: str) -> None:
@@ -313,7 +318,7 @@ def _checked(spec, fn, *args):
 
 def advance(asm: Assembly, begin: int, end: int, record: np.ndarray) -> tuple[int, int, int]:
     """Run plant steps ``begin`` to ``end`` of an assembled scenario (the engine)."""
-    return sk.run_chunk(asm.x, begin, end, asm.scenario.plant_period_s, asm.outer_every,
+    return asm.engine.run_chunk(asm.x, begin, end, asm.scenario.plant_period_s, asm.outer_every,
                         asm.inner_every, asm.reference, asm.outer, asm.outer_state,
                         asm.outer_params, asm.inner, asm.inner_state, asm.inner_params,
                         asm.plant, asm.work, asm.record_every, record)
@@ -416,7 +421,7 @@ def initial_plant(scn: Scenario, jt):
     valve_x = np.zeros(6 * h.n_valve)
     plant.initial_leg_states(h, scn.valve, scn.line, forces, p_s0, x, valve_x)
     extreme = jt.pose[np.argmax(np.abs(jt.q - h.neutral_length).max(axis=1))]
-    lam_plant = plant.fastest_plant_eigenvalue(pl, x, p_s0, scn.line, extreme)
+    lam_plant = plant.fastest_plant_eigenvalue(engine_of(scn), pl, x, p_s0, scn.line, extreme)
     n_sub = scn.plant_substeps or plant.substeps_for(lam_plant, dt)
     lam_valve = plant.fastest_valve_eigenvalue(h, scn.valve, p_s0)
     per_node = scn.valve_substeps or plant.substeps_for(lam_valve, dt / (2 * n_sub))

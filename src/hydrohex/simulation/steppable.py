@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydrohex.simulation import kernels as sk
 from hydrohex.simulation.run import Scenario, assemble, raise_for_status
 
 
@@ -87,14 +86,14 @@ class Plant:
     def measure_inner(self) -> np.ndarray:
         """Sample the inner loop's sensors now: P_L (6, Pa), x_m (6, m), q̇ (6), q (6, m)."""
         asm = self._require()
-        asm.plant.legs.measure_inner(asm.x, asm.plant, asm.work)
+        asm.engine.measure_inner(asm.x, asm.plant, asm.work)
         return asm.work.inner_measurement.copy()
 
     def measure_outer(self) -> np.ndarray:
         """Sample the outer loop's sensors now: jack lengths q (6, m), velocities (6, m/s),
         measured leg forces (6, N)."""
         asm = self._require()
-        sk.measure(asm.x, asm.plant, asm.work)
+        asm.engine.measure(asm.x, asm.plant, asm.work)
         return asm.work.measurement.copy()
 
     def step(self, command, n_steps: int = 1) -> None:
@@ -116,7 +115,7 @@ class Plant:
         if not (isinstance(n_steps, int) and n_steps >= 1):
             raise ValueError(f"Plant.step: n_steps = {n_steps!r}: a positive integer")
         asm.work.command[:] = u
-        status, step, leg = sk.steps(asm.x, self._step, n_steps, self.dt, asm.outer_every,
+        status, step, leg = asm.engine.steps(asm.x, self._step, n_steps, self.dt, asm.outer_every,
                                      asm.plant, asm.work)
         self._step = step
         raise_for_status(self.scenario, status, step, leg)
