@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from hydrohex import blocks
-from hydrohex.core.integrate import SIXTHS, numerical_jacobian, rk4_recorded
+from hydrohex.core.integrate import SIXTHS, numerical_jacobian, rk4_for
 from hydrohex.hydraulics import valves as vk
 
 DEFAULT_RETURN_PRESSURE_PA = 1.0e5
@@ -72,7 +72,7 @@ def simulate(valve, params, u_half: np.ndarray, dt: float, p_s: float,
     x = (null_state(spec, vp, p_s, p_t) if x0 is None else np.array(x0, dtype=float))
     out = np.zeros((n + 1, x.shape[0]))
     run = vk.TabulatedCommand(spec.derivatives, u_half, float(p_s), float(p_t), vp)
-    rk4_recorded(vk.tabulated_rates, x, dt, run, out, SIXTHS)
+    rk4_for(vk.tabulated_rates, SIXTHS).recorded(x, dt, run, out)
     return t, out, out[:, spec.output_index(vp, out[0])].copy()
 
 

@@ -57,4 +57,4 @@ THREE_STAGE = register(Valve(
     null_state=_three_stage_null, sections=("three_stage_valve",),
     pack_section=pack_three_stage))
 
-stable_identity(hv.tabulated_rates)  # handed to rk4_recorded by analysis.valve_response
+stable_identity(hv.tabulated_rates)  # its RK4 is built by analysis.valve_response

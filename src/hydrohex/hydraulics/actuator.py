@@ -128,7 +128,7 @@ def bearing_leakages(qd, p1, p2, p_s, p_t, ap):
     return phi_l1, phi_l2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def chamber_derivatives(q, qd, p1, p2, phi_p1, phi_p2, p_s, p_t, ap, op):
     """Pressure rates of the two actuator chambers (thesis eq. 3.1 with eq. 3.2).
 

@@ -141,7 +141,7 @@ def edge_flow(x_open, dp, sp):
     return 2.0 * g * dp / (gb + 2.0 * soft_sqrt(abs(dp) + half * half, sp.p_transition))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def spool_flows(x_m, p_s, p_t, p_1, p_2, sp):
     """Port flows of a four-edge spool (thesis eq. 3.3/3.4; eq. 3.19 for the pilot spool).
 

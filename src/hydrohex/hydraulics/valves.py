@@ -182,7 +182,7 @@ class TabulatedCommand(NamedTuple):
 
 @njit(cache=True, error_model="numpy")
 def tabulated_rates(x, t, node, run, dx):
-    """A valve block alone for :func:`~hydrohex.core.integrate.rk4_recorded`."""
+    """A valve block alone for the recorded RK4 of :func:`~hydrohex.core.integrate.rk4_for`."""
     run.derivatives(x, 0, run.u[node], run.p_s, run.p_t, run.params, dx)
 
 
@@ -192,12 +192,12 @@ class IdealParams(NamedTuple):
     x_max: float
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def ideal_block_derivatives(x, o, u_r, p_s, p_t, vp, dx):
     """The ideal valve has no states."""
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def ideal_block_spool_position(x, o, u_r, vp):
     """Output of the ideal valve block: x_m = clip(u_r) x_max (m)."""
     return _clip_unit(u_r) * vp.x_max
@@ -257,13 +257,13 @@ def second_order_derivatives(x, u_r, vp, dx):
     dx[0], dx[1] = second_order_rates(x[0], x[1], u_r, vp)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def second_order_block_derivatives(x, o, u_r, p_s, p_t, vp, dx):
     """The valve block form of :func:`second_order_derivatives` (states from ``o``)."""
     dx[o], dx[o + 1] = second_order_rates(x[o], x[o + 1], u_r, vp)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def second_order_spool_position(x, o, u_r, vp):
     """Output of the second-order valve block: x_m (m)."""
     return x[o]
@@ -466,7 +466,7 @@ def three_stage_derivatives(x, u_r, p_s, p_t, vp, dx):
     three_stage_block_derivatives(x, 0, u_r, p_s, p_t, vp, dx)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def three_stage_spool_position(x, o, u_r, vp):
     """Output of the three-stage valve block: its main-spool position x_m (m)."""
     return x[o + X_M]

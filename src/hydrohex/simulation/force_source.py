@@ -32,8 +32,8 @@ def legs_measure_inner(x, plant, w):
 
 
 @njit(cache=True, error_model="numpy")
-def legs_measured_force(i, plant, w):
-    return w.command[i]
+def legs_measured_force(i, plant, inner_measurement, command):
+    return command[i]
 
 
 @njit(cache=True, error_model="numpy")

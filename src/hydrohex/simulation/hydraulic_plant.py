@@ -130,10 +130,10 @@ def legs_after_substep(x, plant, counters):
 
 
 @njit(cache=True, error_model="numpy")
-def legs_measured_force(i, plant, w):
+def legs_measured_force(i, plant, inner_measurement, command):
     """The outer loop's force reading of leg ``i``: A_p times the last sampled P_L (one
     transducer, two consumers)."""
-    return plant.hyd.act.area * w.inner_measurement[i]
+    return plant.hyd.act.area * inner_measurement[i]
 
 
 @njit(cache=True, error_model="numpy")

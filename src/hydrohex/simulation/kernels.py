@@ -85,7 +85,8 @@ class LegSet(NamedTuple):
     advance: object  # (w, t, dt, plant) -> ok: the legs' own inputs over a plant step
     after_substep: object  # (x, plant, counters): projections after each sub-step
     measure_inner: object  # (x, plant, w): the inner loop's sensors
-    measured_force: object  # (i, plant, w) -> N: the outer loop's force reading of leg i
+    measured_force: object  # (i, plant, inner_measurement, command) -> N: the outer loop's
+    #                         force reading of leg i
     true_forces: object  # (x, plant, w): the forces on the mechanics into w.force
     record: object  # (x, plant, w, row, t, rec_p1, rec_p2, rec_xm, rec_supply)
     pressure_fault: object  # (x, plant) -> leg whose pressures left the range, or -1
@@ -267,7 +268,7 @@ def _build(legs: LegSet) -> Engine:
         for i in range(6):
             w.measurement[i] = body.sense(mw.length[i], sp.q_std, sp.q_bias, sp.q_step)
             w.measurement[6 + i] = w.qd[i]
-            w.measurement[12 + i] = legs_measured_force(i, plant, w)
+            w.measurement[12 + i] = legs_measured_force(i, plant, w.inner_measurement, w.command)
 
     @njit(cache=True, error_model="numpy")
     def measure_outer(x, plant, w):
@@ -283,7 +284,7 @@ def _build(legs: LegSet) -> Engine:
         state."""
         legs_measure_inner(x, plant, w)
         for i in range(6):
-            w.force_ref[i] = legs_measured_force(i, plant, w)
+            w.force_ref[i] = legs_measured_force(i, plant, w.inner_measurement, w.command)
         inner.init(state, w.inner_measurement, w.force_ref, p)
 
     @njit(cache=True, error_model="numpy")
