@@ -6,8 +6,8 @@ Measures, on one core:
   forward-kinematics solve (each called in a compiled loop, so Python's call overhead is
   excluded; random states of the workspace);
 - the real-time factor of the rigid body alone (legs as constant force sources holding
-  the neutral pose, full leg inertia) stepped at 0.2 ms with RK4 by our engine's
-  ``rk4_step``, and in the same run the same hexapod stepped by MuJoCo (RK4, same step,
+  the neutral pose, full leg inertia) stepped at 0.2 ms by the engine's ``steps``
+  (force-source legs: RK4 plus the engine's per-step checks), and in the same run the same hexapod stepped by MuJoCo (RK4, same step,
   :mod:`benchmarks.mujoco_step`), as a ratio per step;
 - the closed loop (feedforward + PD at 1 kHz) on profile 2 through :func:`simulate`.
 
@@ -25,7 +25,7 @@ from hydrohex.mechanics import kernels as mk
 from hydrohex.parameters import load_parameters, pack_mechanics
 from hydrohex.simulation import Scenario, simulate
 from hydrohex.simulation import kernels as sk
-from hydrohex.simulation.run import pack_plant
+from hydrohex.simulation.run import engine_of, pack_plant
 
 STEP_S = 2e-4
 
@@ -65,13 +65,6 @@ def _loop_fk(lengths, guess, p, out):
     return its
 
 
-@njit(cache=True)
-def _loop_rigid_body(x, force, plant, w, n_steps, dt):
-    for _ in range(n_steps):
-        sk.rk4_step(x, force, plant, w, dt)
-    return x[2]
-
-
 def _random_states(mech, n, rng):
     poses = rng.uniform(-1, 1, (n, 6)) * np.array([0.3, 0.3, 0.3, 0.15, 0.15, 0.2])
     rates = rng.uniform(-1, 1, (n, 6)) * np.array([0.5, 0.5, 0.5, 0.5, 0.5, 0.5])
@@ -108,13 +101,13 @@ def kernel_timings(params, n: int = 20000) -> dict:
 def rigid_body_vs_mujoco(params, sim_s: float = 10.0) -> dict:
     from benchmarks.mujoco_step import mujoco_step_time_us
 
-    plant = pack_plant(Scenario(machine=params))
+    scn = Scenario(machine=params)
+    plant, engine = pack_plant(scn), engine_of(scn)  # force-source legs: the rigid body
     n_steps = round(sim_s / STEP_S)
     w = sk.make_engine_work(12)
-    force = mc.inverse_dynamics(np.zeros(6), np.zeros(6), np.zeros(6), plant.mech)
-    x = np.zeros(12)
-    _loop_rigid_body(x, force, plant, w, 10, STEP_S)
-    wall = best_of(lambda: _loop_rigid_body(np.zeros(12), force, plant, w, n_steps, STEP_S), 3)
+    w.command[:] = mc.inverse_dynamics(np.zeros(6), np.zeros(6), np.zeros(6), plant.mech)
+    engine.steps(np.zeros(12), 0, 10, STEP_S, 5, plant, w)  # compile or load from the cache
+    wall = best_of(lambda: engine.steps(np.zeros(12), 0, n_steps, STEP_S, 5, plant, w), 3)
     ours_us = wall / n_steps * 1e6
     mujoco_us = mujoco_step_time_us(params, n_steps=n_steps // 4)
     return {

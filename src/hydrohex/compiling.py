@@ -265,6 +265,23 @@ def _install_cache_policy() -> None:
             return {}
 
     caching.IndexDataCacheFile._load_index = robust_load_index
+    index_key = caching.Cache._index_key
+
+    def stable_index_key(self, sig, codegen):
+        """The package's closures (kernels built for given blocks) are keyed on what they
+        captured by identity: numba pickles the captured functions whole, which does not
+        give the same bytes in another process, so a closure would never be found again."""
+        py_func = self._py_func
+        if not (py_func.__closure__ and isinstance(self._impl.locator, ContentCacheLocator)):
+            return index_key(self, sig, codegen)
+        cells = [("function", value._uuid) if hasattr(value, "py_func") else
+                 ("value", repr(value))
+                 for value in (cell.cell_contents for cell in py_func.__closure__)]
+        digest = lambda data: hashlib.sha256(data).hexdigest()
+        return (sig, codegen.magic_tuple(), (digest(py_func.__code__.co_code),
+                                             digest(repr(cells).encode())))
+
+    caching.Cache._index_key = stable_index_key
 
 
 def _locator_list() -> list:
