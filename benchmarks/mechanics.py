@@ -7,8 +7,9 @@ Measures, on one core:
   excluded; random states of the workspace);
 - the real-time factor of the rigid body alone (legs as constant force sources holding
   the neutral pose, full leg inertia) stepped at 0.2 ms by the engine's ``steps``
-  (force-source legs: RK4 plus the engine's per-step checks), and in the same run the same hexapod stepped by MuJoCo (RK4, same step,
-  :mod:`benchmarks.mujoco_step`), as a ratio per step;
+  (force-source legs: RK4 plus the engine's per-step checks), and in the same run the
+  same hexapod stepped by MuJoCo (RK4, same step, :mod:`benchmarks.mujoco_step`), as a
+  ratio per step;
 - the closed loop (feedforward + PD at 1 kHz) on profile 2 through :func:`simulate`.
 
 Run ``uv run python -m benchmarks.mechanics``; writes ``benchmarks/results/mechanics.json``.
