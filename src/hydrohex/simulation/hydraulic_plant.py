@@ -77,9 +77,7 @@ class HydraulicKernels(NamedTuple):
     """The compiled hydraulic legs of one (valve, line) pair (:func:`hydraulic_kernels`)."""
 
     legs: LegSet  # the engine's leg set
-    valve_rates: object  # (x, t, node, (h, command), dx): the six valves for the RK4
-    advance_valves: object  # see _advance_valves
-    leg_derivatives: object  # (x, o, q, qd, x_m, p_s, h, dx) -> force
+    advance_valves: object  # the six valves over a plant step (the rig calls it)
     port_pressures: object  # (x, o, h) -> (P_v1, P_v2)
     rig_rk4: object  # the RK4 of the single-actuator rig (jacks on six free masses)
 
@@ -330,7 +328,7 @@ def _build(names, valve_derivatives, spool_position, inlet_pressure, line_deriva
     for fn in (legs_derivatives, legs_advance, legs_measure_inner, legs_pressure_fault,
                advance_valves, leg_derivatives, port_pressures, rig_rates):
         stable_identity(fn, names)
-    return HydraulicKernels(legs, valve_rates, advance_valves, leg_derivatives, port_pressures,
+    return HydraulicKernels(legs, advance_valves, port_pressures,
                             rk4_for(rig_rates))
 
 
