@@ -104,6 +104,49 @@ def test_valve_follows_a_constant_command_to_u_x_max(spec):
     assert spec.spool_position(x, 0, 0.3, p) == pytest.approx(0.3 * x_max, rel=1e-2)
 
 
+def _valve_rk4(spec, p, valve_x, command, n_nodes, per_node, h):
+    """The classical RK4 of the block's derivatives, in numpy (the generic path's
+    arithmetic: x += h/6 (k1 + 2 k2 + 2 k3 + k4))."""
+    nv = spec.n_states
+
+    def rates(x):
+        dx = np.zeros_like(x)
+        for i in range(6):
+            spec.derivatives(x, i * nv, command[i], P_S, P_T, p, dx)
+        return dx
+
+    nodes = [[spec.spool_position(valve_x, i * nv, command[i], p) for i in range(6)]]
+    for _ in range(n_nodes):
+        for _ in range(per_node):
+            k1 = rates(valve_x)
+            k2 = rates(valve_x + h * 0.5 * k1)
+            k3 = rates(valve_x + h * 0.5 * k2)
+            k4 = rates(valve_x + h * 1.0 * k3)
+            valve_x = valve_x + h / 6.0 * (1.0 * k1 + 2.0 * k2 + 2.0 * k3 + 1.0 * k4)
+        nodes.append([spec.spool_position(valve_x, i * nv, command[i], p) for i in range(6)])
+    return valve_x, np.array(nodes)
+
+
+@pytest.mark.parametrize("spec", [s for s in _entries("valve") if s.advance is not None],
+                         ids=[s.name for s in _entries("valve") if s.advance is not None])
+def test_valve_own_advance_is_the_rk4_of_its_derivatives(spec):
+    """A valve's own integrator (the fast path) takes the same RK4 steps as the generic
+    one, to the last bit, through the rate limit and from rest to full stroke."""
+    p = spec.pack(SRS)
+    x = np.tile(np.asarray(spec.null_state(p, P_S, P_T), dtype=float), 6)
+    command = np.array([1.0, -1.0, 0.3, -0.05, 0.0, 2.0])  # full, reversed, small, beyond
+    h, n_nodes, per_node = 2e-4 / 4 / 2, 2, 2
+    for _ in range(100):  # 20 ms: through the rate limit to full stroke
+        expected, expected_nodes = _valve_rk4(spec, p, x, command, n_nodes, per_node, h)
+        nodes = np.zeros((n_nodes + 1, 6))
+        assert spec.advance(x, command, n_nodes, per_node, h, p, nodes)
+        assert np.array_equal(x, expected)
+        assert np.array_equal(nodes, expected_nodes)
+    assert abs(x[0]) > 0.9 * SRS.main_spool.stroke_max_m  # it did reach the stroke
+    x[1] = np.nan
+    assert not spec.advance(x, command, n_nodes, per_node, h, p, np.zeros((3, 6)))
+
+
 @pytest.mark.parametrize("spec", _entries("valve"), ids=_ids("valve"))
 def test_valve_missing_section_is_named(spec):
     for section in spec.sections:

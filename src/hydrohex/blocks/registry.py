@@ -32,7 +32,9 @@ class BlockError(ValueError):
 #: The arguments of every compiled function of each kind, in order (the protocol).
 SIGNATURES: dict[str, dict[str, tuple[str, ...]]] = {
     "valve": {"derivatives": ("x", "o", "u", "p_s", "p_t", "params", "dx"),
-              "spool_position": ("x", "o", "u", "params")},
+              "spool_position": ("x", "o", "u", "params"),
+              "advance": ("valve_x", "command", "n_nodes", "per_node", "h", "params",
+                          "xm_nodes")},
     "line": {"inlet_pressure": ("x", "o", "p_out", "params"),
              "derivatives": ("x", "o", "p_out", "phi_in", "params", "dx"),
              "outlet_flow": ("x", "o", "phi_in", "params")},
@@ -43,6 +45,9 @@ SIGNATURES: dict[str, dict[str, tuple[str, ...]]] = {
                          "step": ("state", "measurement", "reference", "params", "work",
                                   "out")},
 }
+
+#: Functions a block may leave out (``None``).
+OPTIONAL = {("valve", "advance")}
 
 
 def _check_kernel(kind: str, name: str, role: str, fn) -> None:
@@ -68,7 +73,10 @@ class _Spec:
     kind = ""
 
     def _kernels(self) -> dict[str, Any]:
-        return {role: getattr(self, role) for role in SIGNATURES.get(self.kind, {})}
+        """The block's compiled functions by role (an optional one it leaves out: not)."""
+        roles = {role: getattr(self, role) for role in SIGNATURES.get(self.kind, {})}
+        return {role: fn for role, fn in roles.items()
+                if fn is not None or (self.kind, role) not in OPTIONAL}
 
     def __post_init__(self) -> None:
         if not (isinstance(self.name, str) and self.name.isidentifier()):
@@ -87,6 +95,14 @@ class Valve(_Spec):
     carry the rated stroke ``x_max`` (m). ``null_state(params, p_s, p_t) -> array`` its
     equilibrium at u = 0. ``pack_section(section) -> params`` (optional) packs from the
     valve's own section alone, for :mod:`hydrohex.analysis.valve_response`.
+
+    ``advance`` (optional) integrates the six valves over a plant step itself — the
+    classical RK4 of ``derivatives``, ``n_nodes`` × ``per_node`` steps of ``h``, writing x_m
+    at the nodes into ``xm_nodes`` (n_nodes + 1, 6) and returning False on a non-finite
+    state — for a valve whose rates depend on neither time nor the supply pressure and that
+    is faster on scalars than through the generic RK4 of the state vector (the
+    second-order valve: 2.7 → 0.x µs per plant step). The block harness checks it against
+    the generic RK4.
     """
 
     derivatives: Any = None
@@ -96,6 +112,7 @@ class Valve(_Spec):
     null_state: Callable | None = None
     sections: tuple[str, ...] = ()
     pack_section: Callable | None = None
+    advance: Any = None
 
     kind = "valve"
 

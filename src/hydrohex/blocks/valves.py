@@ -46,7 +46,7 @@ SECOND_ORDER = register(Valve(
     spool_position=hv.second_order_spool_position, n_states=hv.N_SECOND_ORDER,
     pack=lambda machine: pack_second_order(_section(machine, "second_order_valve")),
     null_state=_second_order_null, sections=("second_order_valve",),
-    pack_section=pack_second_order))
+    pack_section=pack_second_order, advance=hv.second_order_advance))
 
 THREE_STAGE = register(Valve(
     name="three_stage",

@@ -269,6 +269,32 @@ def second_order_spool_position(x, o, u_r, vp):
     return x[o]
 
 
+@njit(cache=True, error_model="numpy", _nrt=False)
+def second_order_advance(valve_x, command, n_nodes, per_node, h, vp, xm_nodes):
+    """The six second-order valves over ``n_nodes`` × ``per_node`` RK4 steps of ``h``,
+    on scalars: the arithmetic of the classical RK4 of
+    :func:`second_order_block_derivatives` (the engine's generic valve RK4, to the last
+    bit), without a state array per stage. x_m at the nodes into ``xm_nodes``; False if a
+    state became non-finite."""
+    for i in range(6):
+        o = i * N_SECOND_ORDER
+        xm, v, u = valve_x[o], valve_x[o + 1], command[i]
+        xm_nodes[0, i] = xm
+        for k in range(n_nodes):
+            for _ in range(per_node):
+                k1x, k1v = second_order_rates(xm, v, u, vp)
+                k2x, k2v = second_order_rates(xm + h * 0.5 * k1x, v + h * 0.5 * k1v, u, vp)
+                k3x, k3v = second_order_rates(xm + h * 0.5 * k2x, v + h * 0.5 * k2v, u, vp)
+                k4x, k4v = second_order_rates(xm + h * 1.0 * k3x, v + h * 1.0 * k3v, u, vp)
+                xm += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
+                v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+            xm_nodes[k + 1, i] = xm
+        valve_x[o], valve_x[o + 1] = xm, v
+        if not (np.isfinite(xm) and np.isfinite(v)):
+            return False
+    return True
+
+
 @njit(cache=True, error_model="numpy")
 def second_order_null_state(vp, x_out):
     """Equilibrium of the second-order valve at u_r = 0 (zeros) into ``x_out`` (2,)."""
