@@ -25,6 +25,7 @@ import numpy as np
 from numba import njit
 
 from hydrohex.control import filters
+from hydrohex.core.jit import leaf
 
 MEASUREMENT_SIZE = 24
 
@@ -113,7 +114,7 @@ def init_state(state, measurement, force_ref, p):
     filters.sos_init_steady(p.pid_filter, state.pid_filter, state.b)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def oil_stiffness(q, p):
     """C_m(q) = ½ (E/V_1 + E/V_2) of the belief (Pa/m³), eq. 4.3."""
     v1 = p.area * (p.half_stroke + q) + p.dead_volume_1
@@ -121,7 +122,7 @@ def oil_stiffness(q, p):
     return 0.5 * (p.bulk_modulus / v1 + p.bulk_modulus / v2)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def control_effectiveness(q, p_l, x_m, p):
     """Ĝ_A = 2 C_m Φ_n √(1 − sgn(x_m) P_L/P_s) (eq. 4.31), floored (Pa/s per unit u)."""
     full = 2.0 * oil_stiffness(q, p) * p.flow_nominal

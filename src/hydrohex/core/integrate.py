@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit
 
 from hydrohex.core.identity import identity, stable_identity
+from hydrohex.core.jit import internal
 
 _NODE = (0.0, 0.5, 0.5, 1.0)
 
@@ -50,7 +51,7 @@ def rk4_for(derivatives, update=WEIGHTS):
 def _rk4(derivatives, update):
     d, b1, b2, b3, b4 = update
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @internal
     def rk4(x, t, h, n_steps, node0, ctx, k1, k2, k3, k4, xs):
         n = x.shape[0]
         scale = h / d

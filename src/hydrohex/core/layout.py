@@ -17,19 +17,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from numba import njit
+from hydrohex.core.jit import leaf
 
 BODY_STATES = 12
 N_LEGS = 6
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def leg_offset(i, n_leg):
     """Index of leg ``i``'s first state in the plant state."""
     return BODY_STATES + i * n_leg
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def chamber_offset(o, n_line):
     """Index of P_1 of the hydraulic leg whose states start at ``o`` (P_2 follows)."""
     return o + 2 * n_line

@@ -50,6 +50,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from hydrohex.core.jit import leaf
+
 
 class OilParams(NamedTuple):
     """Packed oil properties (SI units).
@@ -95,7 +97,7 @@ class ActuatorParams(NamedTuple):
     stop_ramp: float
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def chamber_volumes(q, ap):
     """Chamber volumes (V_1, V_2) in m³ at jack displacement q (m), eq. 3.1.
 
@@ -107,7 +109,7 @@ def chamber_volumes(q, ap):
     return max(v1, 0.1 * ap.dead_volume_1), max(v2, 0.1 * ap.dead_volume_2)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def effective_bulk_modulus(p, op):
     """Bulk modulus of oil with entrained air at pressure p (Pa abs), evaluated at max(p, p_v).
 
@@ -120,7 +122,7 @@ def effective_bulk_modulus(p, op):
     return op.bulk_modulus * (1.0 + ar) / (1.0 + ar * op.bulk_modulus / (op.polytropic_index * pe))
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def bearing_leakages(qd, p1, p2, p_s, p_t, ap):
     """Bearing leakage flows (Φ_l1, Φ_l2) out of chambers 1 and 2 (m³/s), eq. 3.2."""
     phi_l1 = ap.lp_b4 * (p1 - p_t) - ap.ap_b4 * qd
@@ -128,7 +130,7 @@ def bearing_leakages(qd, p1, p2, p_s, p_t, ap):
     return phi_l1, phi_l2
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def chamber_derivatives(q, qd, p1, p2, phi_p1, phi_p2, p_s, p_t, ap, op):
     """Pressure rates of the two actuator chambers (thesis eq. 3.1 with eq. 3.2).
 
@@ -159,7 +161,7 @@ def chamber_derivatives(q, qd, p1, p2, phi_p1, phi_p2, p_s, p_t, ap, op):
     return dp1, dp2
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def floor_pressure(p, p_v):
     """Project a pressure onto p ≥ p_v after an integration step.
 
@@ -170,7 +172,7 @@ def floor_pressure(p, p_v):
     return p, False
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def end_stop_force(q, qd, ap):
     """Force of the hard buffers on the jack (N, positive extends), zero for |q| ≤ q_max.
 

@@ -53,6 +53,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from hydrohex.core.jit import leaf
+
 
 class LineParams(NamedTuple):
     """Packed coefficients of the modal line (real time, SI units), n = number of modes.
@@ -94,7 +96,7 @@ def as_kernel_params(lp: LineParams) -> LineParams:
     return lp._replace(**{k: tuple(float(v) for v in getattr(lp, k)) for k in _PER_MODE})
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def modal_line_derivatives(x, o, p_out, phi_in, lp, dx):
     """State derivatives of the modal line (thesis eq. 3.8 in real time).
 
@@ -115,7 +117,7 @@ def modal_line_derivatives(x, o, p_out, phi_in, lp, dx):
         dx[o + 2 * i + 1] = lp.a21[i] * p + lp.a22[i] * q + lp.b_p[i] * p_out
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def modal_line_inlet_pressure(x, o, p_out, lp):
     """Valve-side pressure P_pi (Pa) from the states (at offset o) and P_po (Pa)."""
     out = lp.d_p * p_out
@@ -124,7 +126,7 @@ def modal_line_inlet_pressure(x, o, p_out, lp):
     return out
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def modal_line_outlet_flow(x, o, phi_in, lp):
     """Chamber-side flow out of the line Φ_po (m³/s) from the states (at offset o) and Φ_pi."""
     sq = 0.0
@@ -157,18 +159,18 @@ def modal_line_initial_state(p_out_steady, phi_in_steady, lp, x):
 # ------------------------------------------------------------- the line block "none"
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def no_line_inlet_pressure(x, o, p_out, lp):
     """No line: the valve port is the chamber."""
     return p_out
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def no_line_derivatives(x, o, p_out, phi_in, lp, dx):
     """No line: no states."""
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def no_line_outlet_flow(x, o, phi_in, lp):
     """No line: the valve's flow enters the chamber."""
     return phi_in

@@ -60,6 +60,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from hydrohex.core.jit import leaf
+
 
 class SpoolParams(NamedTuple):
     """Packed metering-edge parameters of one spool (SI units); build with make_spool_params.
@@ -101,7 +103,7 @@ def make_spool_params(cd, width, underlaps, clearance, stroke, density, viscosit
     )
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def soft_sqrt(z, p_tr):
     """√z for z ≥ p_tr, else the C1 even continuation 4 √p_tr / (5 - (z/p_tr)²) (z ≥ 0, Pa).
 
@@ -113,7 +115,7 @@ def soft_sqrt(z, p_tr):
     return 4.0 * np.sqrt(p_tr) / (5.0 - y * y)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def edge_flow(x_open, dp, sp):
     """Flow through one metering edge (thesis eq. 3.3, 3.5, 3.6, regularised at Δp = 0).
 
@@ -141,7 +143,7 @@ def edge_flow(x_open, dp, sp):
     return 2.0 * g * dp / (gb + 2.0 * soft_sqrt(abs(dp) + half * half, sp.p_transition))
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def spool_flows(x_m, p_s, p_t, p_1, p_2, sp):
     """Port flows of a four-edge spool (thesis eq. 3.3/3.4; eq. 3.19 for the pilot spool).
 

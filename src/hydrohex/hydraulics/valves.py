@@ -78,6 +78,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from hydrohex.core.jit import leaf
+
 
 class SecondOrderParams(NamedTuple):
     """Packed second-order valve (SI). x_max: rated stroke (m); omega: natural frequency
@@ -159,7 +161,7 @@ N_SECOND_ORDER = 2
 _NEWTON_ITERATIONS = 40
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def _clip_unit(u):
     return min(1.0, max(-1.0, u))
 
@@ -192,12 +194,12 @@ class IdealParams(NamedTuple):
     x_max: float
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def ideal_block_derivatives(x, o, u_r, p_s, p_t, vp, dx):
     """The ideal valve has no states."""
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def ideal_block_spool_position(x, o, u_r, vp):
     """Output of the ideal valve block: x_m = clip(u_r) x_max (m)."""
     return _clip_unit(u_r) * vp.x_max
@@ -206,7 +208,7 @@ def ideal_block_spool_position(x, o, u_r, vp):
 # --------------------------------------------------------------------------- second order
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def second_order_rates(xm, v, u_r, vp):
     """(ẋ_m, v̇_m) of :func:`second_order_derivatives` from scalars: the engine's valve
     loop integrates the second-order valve on locals, with no arrays to bind."""
@@ -257,13 +259,13 @@ def second_order_derivatives(x, u_r, vp, dx):
     dx[0], dx[1] = second_order_rates(x[0], x[1], u_r, vp)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def second_order_block_derivatives(x, o, u_r, p_s, p_t, vp, dx):
     """The valve block form of :func:`second_order_derivatives` (states from ``o``)."""
     dx[o], dx[o + 1] = second_order_rates(x[o], x[o + 1], u_r, vp)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def second_order_spool_position(x, o, u_r, vp):
     """Output of the second-order valve block: x_m (m)."""
     return x[o]
@@ -305,7 +307,7 @@ def second_order_null_state(vp, x_out):
 # --------------------------------------------------------------------------- orifices
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def _soft_sqrt(z, p_tr):
     """(R, dR/dz): √z for z ≥ p_tr, else the C1 continuation 4√p_tr / (5 - (z/p_tr)²)."""
     if z >= p_tr:
@@ -317,7 +319,7 @@ def _soft_sqrt(z, p_tr):
     return 4.0 * rs / den, 8.0 * rs * y / (p_tr * den * den)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def _orifice_flow(g, dp, p_tr):
     """Fixed turbulent orifice: (Φ, dΦ/dΔp) with g = C_d A √(2/ρ), regularised below p_tr."""
     a = abs(dp)
@@ -492,7 +494,7 @@ def three_stage_derivatives(x, u_r, p_s, p_t, vp, dx):
     three_stage_block_derivatives(x, 0, u_r, p_s, p_t, vp, dx)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def three_stage_spool_position(x, o, u_r, vp):
     """Output of the three-stage valve block: its main-spool position x_m (m)."""
     return x[o + X_M]

@@ -60,6 +60,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from hydrohex.core.jit import leaf
+
 
 class MechParams(NamedTuple):
     """Packed mechanical parameters (SI units) for the kernels.
@@ -122,7 +124,7 @@ def make_work() -> np.record:
 # --------------------------------------------------------------------------- rotations
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def rotation_matrix(phi, theta, psi, out):
     """T_ba = Rz(ψ) Ry(θ) Rx(φ): platform-frame vectors to the base frame."""
     cf, sf = np.cos(phi), np.sin(phi)
@@ -177,7 +179,7 @@ def euler_rates_to_omega(pose, pose_rate, pose_acc, s, sdot):
     sdot[5] = -st * a + g - ct * dth * dphi
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def omega_to_euler_rates(theta, psi, omega, out):
     """Φ̇ = E(Φ)⁻¹ ω (singular at θ = ±90°, far outside any hexapod's workspace)."""
     ct, st = np.cos(theta), np.sin(theta)
@@ -191,7 +193,7 @@ def omega_to_euler_rates(theta, psi, omega, out):
 # --------------------------------------------------------------------------- kinematics
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def leg_geometry(pose, p, rot, q, l, length):
     """Inverse kinematics: gimbal offsets q_i, unit leg vectors l_i and lengths L_i.
 
@@ -213,7 +215,7 @@ def leg_geometry(pose, p, rot, q, l, length):
             l[i, k] /= li
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def jacobian_from_geometry(q, l, jac):
     """J_q,s (eq. 5.2): rows [l_iᵀ, (q_i × l_i)ᵀ], so that q̇ = J s."""
     for i in range(6):
@@ -252,7 +254,7 @@ def joint_motion(pose, s, sdot, p, rot, q, l, length, qd, qdd):
 # --------------------------------------------------------------------------- linear algebra
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def solve_inplace(a, b, n):
     """Solve a x = b for x (written into b) by Gaussian elimination with partial pivoting.
 
@@ -306,7 +308,7 @@ def solve_transposed(a, b, out, lu):
 # --------------------------------------------------------------------------- dynamics
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def _add_leg_terms(i, s, p, q, l, length, mm, eta, m3):
     """Add leg i's Q_i and V_i (module docstring) to the mass matrix and η."""
     L = length[i]
@@ -373,7 +375,7 @@ def _add_leg_terms(i, s, p, q, l, length, mm, eta, m3):
             mm[3 + a, 3 + b] -= acc
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def dynamics_terms(pose, s, p, w, with_legs):
     """Assemble M(z), η(z, s) and H(z) (eq. 3.33) into ``w.mass_matrix``, ``w.eta``, ``w.h``.
 
@@ -435,7 +437,7 @@ def dynamics_terms(pose, s, p, w, with_legs):
             w.h[a, b] = w.lu[b, a]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def forward_dynamics(pose, s, force, p, w, with_legs, sdot):
     """Platform acceleration ṡ = M⁻¹ (H F - η). Returns the smallest pivot of M."""
     dynamics_terms(pose, s, p, w, with_legs)
@@ -461,7 +463,7 @@ def inverse_dynamics(pose, s, sdot, p, w, with_legs, force):
     return solve_inplace(w.lu, force, 6)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def rigid_body_derivatives(x, force, p, w, with_legs, dx):
     """Continuous block: state x = [c, Φ, ċ, ω] (12), input leg forces (6), dx = ẋ."""
     omega_to_euler_rates(x[4], x[5], x[9:12], w.vec)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from hydrohex.core.jit import leaf
 from hydrohex.mechanics import kernels as mk
 
 
@@ -20,7 +21,7 @@ def jack_motion(x, mech, mw, qd):
         qd[i] = acc
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def sense(value, std, bias, step):
     """A sampled sensor reading: value + bias + Gaussian noise, then quantised."""
     v = value + bias

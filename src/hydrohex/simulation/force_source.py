@@ -7,51 +7,51 @@ hydraulic leg set's (:mod:`hydrohex.simulation.hydraulic_plant`).
 
 from __future__ import annotations
 
-from numba import njit
+from hydrohex.core.jit import internal
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def legs_derivatives(x, node, plant, mw, qd, force, xm_nodes, ps_nodes, command, dx):
     for i in range(6):
         force[i] = command[i]
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def legs_advance(w, t, dt, plant):
     return True
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def legs_after_substep(x, plant, counters):
     pass
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def legs_measure_inner(x, plant, w):
     pass  # the passthrough inner loop reads nothing
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def legs_measured_force(i, plant, inner_measurement, command):
     return command[i]
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def legs_true_forces(x, plant, w):
     for i in range(6):
         w.force[i] = w.command[i]
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def legs_record(x, plant, w, row, t, rec_p1, rec_p2, rec_xm, rec_supply):
     pass
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def legs_pressure_fault(x, plant):
     return -1
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def legs_end_stop_depth(i, length, plant):
     return -1.0

@@ -31,10 +31,10 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from hydrohex.core import identity, stable_identity
 from hydrohex.core.integrate import SIXTHS, rk4_for
+from hydrohex.core.jit import internal, kernel, leaf
 from hydrohex.core.layout import chamber_offset, leg_offset
 from hydrohex.hydraulics import actuator as ha
 from hydrohex.hydraulics import orifices as ho
@@ -82,7 +82,7 @@ class HydraulicKernels(NamedTuple):
     rig_rk4: object  # the RK4 of the single-actuator rig (jacks on six free masses)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@leaf
 def supply_pressure(t, times, values):
     """P_s(t) (Pa) from the piecewise-linear table; at a repeated time the later value holds."""
     n = len(times)
@@ -97,14 +97,14 @@ def supply_pressure(t, times, values):
     return values[k] + (values[k + 1] - values[k]) * (t - times[k]) / span
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@kernel
 def leg_force(x, o, q, qd, h):
     """Force of the hydraulic jack on the mechanics (N, + extends): A_p (P_1 − P_2) + stops."""
     c = chamber_offset(o, h.n_line)
     return h.act.area * (x[c] - x[c + 1]) + ha.end_stop_force(q, qd, h.act)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@kernel
 def floor_leg_pressures(x, o, h):
     """Project the chamber pressures onto p ≥ p_v after a step; returns the number floored."""
     k = chamber_offset(o, h.n_line)
@@ -119,7 +119,7 @@ def floor_leg_pressures(x, o, h):
 # ------------------------------------------- the leg set's functions that need no block
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def legs_after_substep(x, plant, counters):
     """Cavitation floor of every chamber after a plant sub-step (counted per leg)."""
     h = plant.hyd
@@ -127,14 +127,14 @@ def legs_after_substep(x, plant, counters):
         counters[i, 0] += floor_leg_pressures(x, leg_offset(i, h.n_leg), h)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def legs_measured_force(i, plant, inner_measurement, command):
     """The outer loop's force reading of leg ``i``: A_p times the last sampled P_L (one
     transducer, two consumers)."""
     return plant.hyd.act.area * inner_measurement[i]
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def legs_true_forces(x, plant, w):
     """Leg forces on the mechanics at state ``x`` into ``w.force`` (jack motion known)."""
     h = plant.hyd
@@ -143,7 +143,7 @@ def legs_true_forces(x, plant, w):
                                w.qd[i], h)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def legs_record(x, plant, w, row, t, rec_p1, rec_p2, rec_xm, rec_supply):
     h = plant.hyd
     for i in range(6):
@@ -154,7 +154,7 @@ def legs_record(x, plant, w, row, t, rec_p1, rec_p2, rec_xm, rec_supply):
     row[rec_supply] = supply_pressure(t, h.supply_times, h.supply_values)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def legs_end_stop_depth(i, length, plant):
     """How deep jack ``i`` of length ``length`` is in an end-stop buffer (m; ≤ 0: not)."""
     return abs(length - plant.hyd.neutral_length) - plant.hyd.act.half_stroke
@@ -163,7 +163,7 @@ def legs_end_stop_depth(i, length, plant):
 # ------------------------------------------------ the kernels of one (valve, line) pair
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@internal
 def _generic(valve_x, command, n_nodes, per_node, h, vp, xm_nodes):
     """Stands for a valve block without its own ``advance`` (never called)."""
     return True
@@ -189,7 +189,7 @@ def hydraulic_kernels(valve, line) -> HydraulicKernels:
 
 def _build(names, valve_derivatives, spool_position, valve_advance, inlet_pressure,
            line_derivatives, outlet_flow) -> HydraulicKernels:
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @internal
     def valve_rates(x, t, node, ctx, dx):
         """The six valves as one continuous block for :func:`~hydrohex.core.integrate.rk4`."""
         h, command = ctx
@@ -201,7 +201,7 @@ def _build(names, valve_derivatives, spool_position, valve_advance, inlet_pressu
     rk4 = rk4_for(valve_rates, SIXTHS)
     own_advance = valve_advance is not _generic
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @kernel
     def advance_valves(valve_x, command, t0, dt, n_nodes, per_node, h, k1, k2, k3, k4, xs,
                        xm_nodes, ps_nodes):
         """Integrate the six valves over one plant step ``[t0, t0 + dt]`` in place.
@@ -234,7 +234,7 @@ def _build(names, valve_derivatives, spool_position, valve_advance, inlet_pressu
                 return False
         return True
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @kernel
     def port_pressures(x, o, h):
         """Pressures at the two valve ports (Pa abs) of the leg whose states start at
         ``x[o]``: the lines' valve ends (the chambers without lines)."""
@@ -242,7 +242,7 @@ def _build(names, valve_derivatives, spool_position, valve_advance, inlet_pressu
         return (inlet_pressure(x, o, x[c], h.lp),
                 inlet_pressure(x, o + h.n_line, x[c + 1], h.lp))
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @internal
     def leg_derivatives(x, o, q, qd, x_m, p_s, h, dx):
         """Continuous block of one hydraulic leg; returns its force on the mechanics (N).
 
@@ -270,7 +270,7 @@ def _build(names, valve_derivatives, spool_position, valve_advance, inlet_pressu
         dx[c + 1] = dp2
         return leg_force(x, o, q, qd, h)
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @internal
     def legs_derivatives(x, node, plant, mw, qd, force, xm_nodes, ps_nodes, command, dx):
         """Leg states' derivatives and leg forces (into ``force``); the spool positions of
         this stage are ``xm_nodes[node]`` (``command`` is not used: the valves took it)."""
@@ -281,14 +281,14 @@ def _build(names, valve_derivatives, spool_position, valve_advance, inlet_pressu
                                        mw.length[i] - h.neutral_length, qd[i],
                                        xm_nodes[node, i], ps_nodes[node], h, dx)
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @internal
     def legs_advance(w, t, dt, plant):
         """Integrate the valves over the plant step (they run ahead of the plant's stages)."""
         return advance_valves(w.valve_x, w.command, t, dt, 2 * plant.n_sub,
                               plant.valve_per_node, plant.hyd, w.vk1, w.vk2, w.vk3, w.vk4,
                               w.vxs, w.xm_nodes, w.ps_nodes)
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @internal
     def legs_measure_inner(x, plant, w):
         """Inner-loop sensors: jack velocity and displacement, load pressure, spool
         position."""
@@ -310,7 +310,7 @@ def _build(names, valve_derivatives, spool_position, valve_advance, inlet_pressu
             w.inner_measurement[6 + i] = body.sense(w.xm_nodes[0, i], sp.xm_std,
                                                     sp.xm_bias[i], sp.xm_step)
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @internal
     def legs_pressure_fault(x, plant):
         """The first leg whose pressures left the physical range, or -1."""
         h = plant.hyd
@@ -323,7 +323,7 @@ def _build(names, valve_derivatives, spool_position, valve_advance, inlet_pressu
                 return i
         return -1
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @internal
     def rig_rates(x, t, node, ctx, dx):
         """The six rigs (jacks on free masses) as one continuous block for the RK4."""
         h, mass, xm_nodes, ps_nodes, force = ctx

@@ -29,6 +29,7 @@ from numba import njit
 from hydrohex.control import force, motion
 from hydrohex.core import identity, stable_identity
 from hydrohex.core.integrate import rk4_for
+from hydrohex.core.jit import internal, kernel
 from hydrohex.mechanics import kernels as mk
 from hydrohex.simulation import body
 
@@ -215,7 +216,7 @@ def _build(legs: LegSet) -> Engine:
      legs_end_stop_depth) = legs
     tag = ",".join(identity(fn) for fn in legs)
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @internal
     def plant_rates(x, t, node, ctx, dx):
         """The plant as one continuous block for the RK4: the legs, then the rigid body.
         ``ctx = (plant, mech work, q̇, forces, xm_nodes, ps_nodes, command)``."""
@@ -226,7 +227,7 @@ def _build(legs: LegSet) -> Engine:
     stable_identity(plant_rates, tag)  # before rk4_for names it
     rk4 = rk4_for(plant_rates)
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @kernel
     def plant_derivatives(x, command, plant, w, node, dx):
         """Continuous plant ``derivatives(x, u, p, dx)`` at the stage ``node`` of
         ``w.xm_nodes`` (for linearisation and the sub-step choice)."""
@@ -245,7 +246,7 @@ def _build(legs: LegSet) -> Engine:
             for j in range(xs.shape[1]):
                 out[r, j] = dx[j]
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @internal
     def rk4_step(x, command, plant, w, t, dt):
         """``plant.n_sub`` classical Runge-Kutta sub-steps of the whole plant over ``dt``.
 
@@ -258,7 +259,7 @@ def _build(legs: LegSet) -> Engine:
             rk4(x, t + sub * h, h, 1, 2 * sub, ctx, w.k1, w.k2, w.k3, w.k4, w.xs)
             legs_after_substep(x, plant, w.counters)
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @internal
     def measure(x, plant, w):
         """Outer-loop sensors into ``w.measurement``: jack lengths (position sensor), jack
         velocities and the leg set's force readings."""
@@ -270,15 +271,15 @@ def _build(legs: LegSet) -> Engine:
             w.measurement[6 + i] = w.qd[i]
             w.measurement[12 + i] = legs_measured_force(i, plant, w.inner_measurement, w.command)
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @kernel
     def measure_outer(x, plant, w):
         measure(x, plant, w)
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @kernel
     def measure_inner(x, plant, w):
         legs_measure_inner(x, plant, w)
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @kernel
     def start_inner(x, plant, w, inner, state, p):
         """Measure the initial plant and start the inner controller's memory in steady
         state."""
@@ -287,14 +288,14 @@ def _build(legs: LegSet) -> Engine:
             w.force_ref[i] = legs_measured_force(i, plant, w.inner_measurement, w.command)
         inner.init(state, w.inner_measurement, w.force_ref, p)
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @kernel
     def start_outer(x, plant, w, outer, state, p, reference):
         """Measure the initial plant and start the outer controller's filters at rest on
         it."""
         measure(x, plant, w)
         outer.init(state, w.measurement, reference, p)
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @internal
     def record_row(x, plant, w, row, t):
         body.jack_motion(x, plant.mech, w.mech, w.qd)
         legs_true_forces(x, plant, w)
@@ -311,7 +312,7 @@ def _build(legs: LegSet) -> Engine:
             row[REC_XM_MEASURED + i] = w.inner_measurement[6 + i]
         legs_record(x, plant, w, row, t, REC_P1, REC_P2, REC_XM, REC_SUPPLY)
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @internal
     def check(x, plant, w, full):
         """Return (status, leg) of the plant after a step.
 
@@ -344,7 +345,7 @@ def _build(legs: LegSet) -> Engine:
                                                         depth)
         return STATUS_OK, -1
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @internal
     def plant_step(x, t, dt, plant, w, full_check):
         """One plant step from ``t`` under the held command ``w.command``: the leg set's
         inputs, the RK4 sub-steps, the checks (``full_check`` at outer-loop ticks).
@@ -357,7 +358,7 @@ def _build(legs: LegSet) -> Engine:
         rk4_step(x, w.command, plant, w, t, dt)
         return check(x, plant, w, full_check)
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @kernel
     def steps(x, step_begin, n_steps, dt, outer_every, plant, w):
         """``n_steps`` plant steps under the held command ``w.command`` (no controllers:
         the steppable plant). Returns ``(status, step, leg)`` as :func:`run_chunk`."""
@@ -367,7 +368,7 @@ def _build(legs: LegSet) -> Engine:
                 return status, n + 1, leg
         return STATUS_OK, step_begin + n_steps, -1
 
-    @njit(cache=True, error_model="numpy", _nrt=False)
+    @kernel
     def run_chunk(x, step_begin, step_end, dt, outer_every, inner_every, reference,
                   outer, outer_state, outer_params, inner, inner_state, inner_params,
                   plant, w, record_every, record):
