@@ -222,3 +222,31 @@ def test_a_failed_compilation_is_not_counted():
             broken(1.0)
     assert record.count == 0
     assert f"compiled {what}: 0 functions" in stream.getvalue()
+
+
+def test_two_writers_of_one_index_keep_both_entries_apart(tmp_path, monkeypatch):
+    """Two compilations of one function saved at once (another process, here a thread with
+    its own lock file handle) each get their own data file: the second waits for the first
+    instead of reading the same index and overwriting data file 1."""
+    import threading
+
+    from numba.core import caching
+
+    compiling.configure_cache()  # installs the policy (idempotent)
+    index = caching.IndexDataCacheFile(str(tmp_path), "kernel-1", "stamp")
+    read = caching.IndexDataCacheFile._load_index
+
+    def slow_read(self):
+        found = read(self)
+        time.sleep(0.3)  # the window in which the other writer reads the same index
+        return found
+
+    monkeypatch.setattr(caching.IndexDataCacheFile, "_load_index", slow_read)
+    first = threading.Thread(target=index.save, args=("signature A", b"code of A"))
+    first.start()
+    time.sleep(0.1)
+    index.save("signature B", b"code of B")
+    first.join()
+    monkeypatch.setattr(caching.IndexDataCacheFile, "_load_index", read)
+    assert index.load("signature A") == b"code of A"
+    assert index.load("signature B") == b"code of B"

@@ -141,23 +141,57 @@ def _settings(args: argparse.Namespace) -> dict:
     return check_settings(settings, where)
 
 
+def _scenarios(settings: dict) -> list:
+    """The run's scenario and, with ``compare_with``, the same with the other outer loop."""
+    from hydrohex.experiments.runs import build_scenario
+
+    first = build_scenario({k: v for k, v in settings.items() if k != "compare_with"})
+    return [first] + ([dataclasses.replace(first, outer_controller=settings["compare_with"],
+                                           controller_mechanics=None)]
+                      if settings.get("compare_with") else [])
+
+
+def _comparison(settings: dict):
+    """The comparison run of ``settings`` (in a second process): its result and wall time."""
+    import contextlib
+    import io
+
+    from hydrohex.simulation import simulate
+
+    wall = time.perf_counter()
+    with contextlib.redirect_stderr(io.StringIO()):  # the first run's process reports
+        ds = simulate(_scenarios(settings)[1])
+    return ds, time.perf_counter() - wall
+
+
+def _beside():
+    """A process to run the comparison beside the first run, where that is cheap: with a
+    second core and ``fork`` (the child starts with everything imported). Both compile
+    (the first time) and simulate at once, so a cold flagship run takes about as long as
+    its first scenario alone. None where it is not."""
+    import multiprocessing
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    if (cores or 1) < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return None
+    return ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
+
+
 def _run(args: argparse.Namespace) -> int:
     import pandas as pd
     from rich.console import Console
     from rich.table import Table
 
     from hydrohex.analysis import metrics
-    from hydrohex.experiments.runs import build_scenario
     from hydrohex.parameters import pack_mechanics
     from hydrohex.report.figures import tracking_error_figure
     from hydrohex.simulation import simulate, tracking_metrics
 
     console = Console()
     settings = _settings(args)
-    first = build_scenario({k: v for k, v in settings.items() if k != "compare_with"})
-    scns = [first] + ([dataclasses.replace(first, outer_controller=settings["compare_with"],
-                                           controller_mechanics=None)]
-                      if settings.get("compare_with") else [])
+    scns = _scenarios(settings)
     outers = [blocks.block_name("outer_controller", s.outer_controller) for s in scns]
     scn = scns[0]
     out = args.output or Path("hydrohex-output") / scn.trajectory.name
@@ -176,10 +210,22 @@ def _run(args: argparse.Namespace) -> int:
                                                     - scn.machine.supply.return_pressure_pa)
              if hydraulic else None)
     results, walls = {}, {}
-    for name, s in zip(outers, scns, strict=True):
-        wall = time.perf_counter()
-        ds = simulate(s, progress=not args.no_progress)
-        walls[name] = time.perf_counter() - wall
+    pool = _beside() if len(scns) > 1 else None
+    try:
+        comparison = pool.submit(_comparison, settings) if pool is not None else None
+        runs = []
+        for k, s in enumerate(scns):
+            if k == 1 and comparison is not None:
+                runs.append(comparison.result())
+                continue
+            wall = time.perf_counter()
+            runs.append((simulate(s, progress=not args.no_progress),
+                         time.perf_counter() - wall))
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+    for name, (ds, wall) in zip(outers, runs, strict=True):
+        walls[name] = wall
         m = tracking_metrics(ds, mech)
         if scale is not None:
             m["force_error_rms"] = metrics.force_errors(ds, scale)["force_error_rms"]

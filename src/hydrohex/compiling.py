@@ -231,8 +231,38 @@ def _foreign_module(ty) -> str | None:
     return None
 
 
+def _locked(method, exclusive: bool):
+    """``method`` of numba's index file under a lock on ``<index>.lock`` (POSIX ``flock``).
+
+    Numba reads an index, adds an entry and writes it back, naming the new data file after
+    the entries it read: two processes compiling the same function at once (the comparison
+    run beside the first, a sweep's workers) could read the same index, both write data
+    file 1 and leave an index that maps one signature to the other's code. Saving holds
+    the lock exclusively from the read to the data written; loading holds it shared.
+    """
+    import functools
+
+    try:
+        import fcntl
+    except ImportError:  # not POSIX: numba's own behaviour
+        return method
+
+    @functools.wraps(method)
+    def locked(self, *args):
+        try:
+            lock = open(self._index_path + ".lock", "a")
+        except OSError:
+            return method(self, *args)
+        with lock:
+            fcntl.flock(lock, fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
+            return method(self, *args)
+
+    return locked
+
+
 def _install_cache_policy() -> None:
-    """Keep users' blocks out of the package's cache, and survive an index that cannot be read.
+    """Keep users' blocks out of the package's cache, survive an index that cannot be read,
+    and let processes that compile at once share the cache (:func:`_locked`).
 
     A kernel of the package compiled for a user's block (a controller in the user's file,
     passed to the engine) has that block's function and parameter types in its signature;
@@ -265,6 +295,8 @@ def _install_cache_policy() -> None:
             return {}
 
     caching.IndexDataCacheFile._load_index = robust_load_index
+    caching.IndexDataCacheFile.save = _locked(caching.IndexDataCacheFile.save, exclusive=True)
+    caching.IndexDataCacheFile.load = _locked(caching.IndexDataCacheFile.load, exclusive=False)
     index_key = caching.Cache._index_key
 
     def stable_index_key(self, sig, codegen):

@@ -190,8 +190,6 @@ class Engine(NamedTuple):
 
     run_chunk: object
     steps: object
-    start_inner: object
-    start_outer: object
     measure: object
     measure_inner: object
     plant_derivatives: object
@@ -279,22 +277,6 @@ def _build(legs: LegSet) -> Engine:
     def measure_inner(x, plant, w):
         legs_measure_inner(x, plant, w)
 
-    @kernel
-    def start_inner(x, plant, w, inner, state, p):
-        """Measure the initial plant and start the inner controller's memory in steady
-        state."""
-        legs_measure_inner(x, plant, w)
-        for i in range(6):
-            w.force_ref[i] = legs_measured_force(i, plant, w.inner_measurement, w.command)
-        inner.init(state, w.inner_measurement, w.force_ref, p)
-
-    @kernel
-    def start_outer(x, plant, w, outer, state, p, reference):
-        """Measure the initial plant and start the outer controller's filters at rest on
-        it."""
-        measure(x, plant, w)
-        outer.init(state, w.measurement, reference, p)
-
     @internal
     def record_row(x, plant, w, row, t):
         body.jack_motion(x, plant.mech, w.mech, w.qd)
@@ -371,7 +353,7 @@ def _build(legs: LegSet) -> Engine:
     @kernel
     def run_chunk(x, step_begin, step_end, dt, outer_every, inner_every, reference,
                   outer, outer_state, outer_params, inner, inner_state, inner_params,
-                  plant, w, record_every, record):
+                  plant, w, record_every, record, start):
         """Advance the closed loop from plant step ``step_begin`` to ``step_end``.
 
         ``outer`` and ``inner`` are the controllers' :class:`ControllerFunctions`.
@@ -379,7 +361,22 @@ def _build(legs: LegSet) -> Engine:
         row is written before the step whose index is a multiple of ``record_every``.
         Returns ``(status, step, leg)``: the step where it stopped and the leg involved
         (-1 for none).
+
+        With ``start``, it only starts the run instead: it measures the initial plant and
+        starts both controllers' memory in steady state on it (the inner controller on
+        the measured forces, the outer on ``reference[0]``). One entry point for both, so
+        that numba compiles (and wraps) the engine once per pair of controllers, not three
+        times.
         """
+        if start:
+            legs_measure_inner(x, plant, w)
+            for i in range(6):
+                w.force_ref[i] = legs_measured_force(i, plant, w.inner_measurement,
+                                                     w.command)
+            inner.init(inner_state, w.inner_measurement, w.force_ref, inner_params)
+            measure(x, plant, w)
+            outer.init(outer_state, w.measurement, reference[0], outer_params)
+            return STATUS_OK, step_begin, -1
         for n in range(step_begin, step_end):
             t = n * dt
             inner_tick = n % inner_every == 0
@@ -408,9 +405,9 @@ def _build(legs: LegSet) -> Engine:
         return STATUS_OK, step_end, -1
 
     functions = (plant_derivatives, plant_derivatives_batch, rk4_step, measure,
-                 measure_outer, measure_inner, start_inner, start_outer, record_row, check,
+                 measure_outer, measure_inner, record_row, check,
                  plant_step, steps, run_chunk)
     for fn in functions:
         stable_identity(fn, tag)
-    return Engine(run_chunk, steps, start_inner, start_outer, measure_outer, measure_inner,
+    return Engine(run_chunk, steps, measure_outer, measure_inner,
                   plant_derivatives, plant_derivatives_batch)

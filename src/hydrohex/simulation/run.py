@@ -267,16 +267,27 @@ def assemble(scn: Scenario) -> Assembly:
         w.command_offset[:] = scn.valve_offsets
     engine = engine_of(scn)
     sk.seed_sensors(int(scn.seed))
-    _checked(inner_spec, engine.start_inner, x, pl, w, inner, inner_state, inner_params)
-    _checked(outer_spec, engine.start_outer, x, pl, w, outer, outer_state, outer_params,
-             reference[0])
+    # each controller's functions alone first, on copies, so that a block that does not
+    # compile is named exactly; then the engine starts both on the measured initial plant;
+    # then their first steps on it must be finite
+    inner_args = lambda force_ref: (copy.deepcopy(inner_state), w.inner_measurement.copy(),
+                                    force_ref, reference[0, 24:30].copy(), inner_params,
+                                    np.zeros(6), np.zeros(6))
+    outer_args = lambda out: (copy.deepcopy(outer_state), w.measurement.copy(),
+                              reference[0].copy(), outer_params, copy.deepcopy(w.ctrl), out)
+    _checked(inner_spec, "init", inner_spec.init, *inner_args(np.zeros(6))[:3], inner_params)
+    _checked(inner_spec, "step", inner_spec.step, *inner_args(np.zeros(6)))
+    _checked(outer_spec, "init", outer_spec.init, *outer_args(None)[:3], outer_params)
+    _checked(outer_spec, "step", outer_spec.step, *outer_args(np.zeros(6)))
+    _checked((inner_spec, outer_spec), "step", engine.run_chunk, x, 0, 0, dt, outer_every,
+             inner_every, reference, outer, outer_state, outer_params, inner, inner_state,
+             inner_params, pl, w, record_every, np.zeros((1, sk.REC_SIZE)), True)
     out = np.zeros(6)
-    _checked(outer_spec, outer_spec.step, copy.deepcopy(outer_state), w.measurement.copy(),
-             reference[0].copy(), outer_params, copy.deepcopy(w.ctrl), out)
+    _checked(outer_spec, "step", outer_spec.step, *outer_args(out))
     _finite(outer_spec, out, "force reference")
-    _checked(inner_spec, inner_spec.step, copy.deepcopy(inner_state),
-             w.inner_measurement.copy(), out, reference[0, 24:30].copy(), inner_params,
-             out.copy(), np.zeros(6))
+    command = inner_args(out)
+    _checked(inner_spec, "step", inner_spec.step, *command)
+    _finite(inner_spec, command[5], "valve command" if pl.n_actuator_states else "force")
     return Assembly(scn, engine, pl, x, w, substeps, jt, reference, ref_mech, inner,
                     inner_params, inner_state, outer, outer_params, outer_state, n_steps,
                     outer_every, inner_every, record_every)
@@ -294,9 +305,11 @@ def _finite(spec, out: np.ndarray, what: str) -> None:
                                 f"{what} (leg {bad[0] + 1}: {out[bad[0]]})")
 
 
-def _checked(spec, fn, *args):
+def _checked(specs, role: str, fn, *args):
     """Call a compiled start-up function; a block that does not compile for its arguments
-    gets a one-line error naming it instead of numba's typing report."""
+    gets a one-line error naming it instead of numba's typing report. ``specs``: the block
+    whose function ``role`` this is, or the blocks an engine call may blame (the one whose
+    function numba names in its report)."""
     from numba.core.errors import TypingError
 
     try:
@@ -306,14 +319,30 @@ def _checked(spec, fn, *args):
 
         if os.environ.get("HYDROHEX_DEBUG"):
             raise
-        lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
-        first = next((line for line in lines if not line.startswith(("Failed in", "-", "During:",
-                                                                     "File", "^", "<"))),
-                     lines[0] if lines else "typing failed")
+        text = str(exc)
+        spec, role = _blamed(specs, role, text)
+        lines = [line.strip() for line in text.splitlines() if line.strip()]
+        useful = [line for line in lines if not line.startswith(("Failed in", "-", "During:",
+                                                                 "File", "^", "<"))]
+        first = useful[0] if useful else (lines[0] if lines else "typing failed")
+        if first.endswith(":") and len(useful) > 1:  # "… found for signature:" + the signature
+            first = f"{first} {useful[1].lstrip('>').strip()}"
         raise blocks.BlockError(
-            f"{spec.kind} {spec.name!r}: its compiled functions do not fit the protocol "
-            f"({', '.join(blocks.SIGNATURES[spec.kind]['step'])}) with its params and "
+            f"{spec.kind} {spec.name!r}: its {role} does not fit the protocol "
+            f"({', '.join(blocks.SIGNATURES[spec.kind][role])}) with its params and "
             f"state: {first}") from None
+
+
+def _blamed(specs, role: str, text: str):
+    """The block (and its function) a typing report names, of one or several."""
+    if not isinstance(specs, tuple):
+        return specs, role
+    for spec in specs:
+        for name, fn in spec._kernels().items():
+            if f"function {fn.py_func.__name__} at" in text or \
+                    f"{fn.py_func.__qualname__}" in text:
+                return spec, name
+    return specs[0], "step"
 
 
 def advance(asm: Assembly, begin: int, end: int, record: np.ndarray) -> tuple[int, int, int]:
@@ -321,7 +350,7 @@ def advance(asm: Assembly, begin: int, end: int, record: np.ndarray) -> tuple[in
     return asm.engine.run_chunk(asm.x, begin, end, asm.scenario.plant_period_s, asm.outer_every,
                         asm.inner_every, asm.reference, asm.outer, asm.outer_state,
                         asm.outer_params, asm.inner, asm.inner_state, asm.inner_params,
-                        asm.plant, asm.work, asm.record_every, record)
+                        asm.plant, asm.work, asm.record_every, record, False)
 
 
 def raise_for_status(scn: Scenario, status: int, step: int, leg: int) -> None:
@@ -372,9 +401,8 @@ def simulate(scn: Scenario | None = None, progress: bool = False) -> xr.Dataset:
     scn = Scenario() if scn is None else scn
     with compile_notice(describe(scn), enabled=progress or sys.stderr.isatty(),
                         note=_cache_note(scn)):
-        asm = assemble(scn)
+        asm = assemble(scn)  # compiles (or loads) the engine for these blocks
         record = np.full((-(-asm.n_steps // asm.record_every), sk.REC_SIZE), np.nan)
-        advance(asm, 0, 0, record)  # compiles (or loads) the engine for these blocks
     dt = scn.plant_period_s
     n_steps = asm.n_steps
     chunk = max(1, round(0.5 / dt))
