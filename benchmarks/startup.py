@@ -26,8 +26,11 @@ the kernels and the run itself are all in it:
   should be 0 (the cache is keyed on the sources' content, not their path or mtimes).
 
 The load average before and after is recorded: on a shared machine the figures are noisy.
-Run ``uv run python -m benchmarks.startup`` (about 5 min on 2 cores, nearly all of it the
-cold compile); writes ``benchmarks/results/startup.json``.
+The processes use the environment's installed bytecode (the README's main command writes
+it with ``uv run --compile-bytecode``); where ``PYTHONDONTWRITEBYTECODE`` is set and no
+bytecode was written, every process compiles its imports from source (about 2 s more to
+the first step). Run ``uv run python -m benchmarks.startup`` (about 2 min on 2 cores,
+most of it the cold compile); writes ``benchmarks/results/startup.json``.
 """
 
 from __future__ import annotations

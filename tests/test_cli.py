@@ -21,7 +21,35 @@ def test_run_writes_dataset_figure_and_metrics(tmp_path, capsys):
     assert (out / "tracking_errors.png").stat().st_size > 10_000
     # the flagship: dual INDI with feedforward + PD beside it, both in the table
     assert (out / "metrics.csv").read_text().startswith(",indi,feedforward_pd")
-    assert (out / "run_feedforward_pd.nc").exists()
+    # the comparison ran in a second process (two cores here): the same result as alone
+    from hydrohex import cli
+    from hydrohex.simulation import simulate
+
+    scn = cli._scenarios({**cli.FLAGSHIP, "profile": "profile1", "duration_s": 2.0})[1]
+    with xr.open_dataset(out / "run_feedforward_pd.nc") as ds:
+        xr.testing.assert_identical(ds.load(), simulate(scn))
+
+
+def test_a_failed_comparison_process_is_reported_in_the_parent(monkeypatch):
+    """The comparison's process sends its error back (the child is forked: it runs the
+    patched function), and a child that dies without a result is named, not waited for."""
+    import os
+
+    from hydrohex import cli
+    from hydrohex.simulation import SimulationError
+
+    def fails(settings):
+        raise SimulationError("simulation diverged at t = 1.0000 s: the plant")
+
+    monkeypatch.setattr(cli, "_comparison", fails)
+    beside = cli._Beside({})
+    if beside.process is None:
+        pytest.skip("no second core or no fork here: the comparison runs in this process")
+    with pytest.raises(SimulationError, match=r"diverged at t = 1\.0000 s"):
+        beside.result()
+    monkeypatch.setattr(cli, "_comparison", lambda settings: os._exit(3))
+    with pytest.raises(RuntimeError, match=r"ended without a result \(exit code 3\)"):
+        cli._Beside({}).result()
 
 
 def test_bad_parameter_file_is_one_line_error(tmp_path, capsys):

@@ -152,7 +152,7 @@ def _scenarios(settings: dict) -> list:
 
 
 def _comparison(settings: dict):
-    """The comparison run of ``settings`` (in a second process): its result and wall time."""
+    """The comparison run of ``settings``: its result and wall time."""
     import contextlib
     import io
 
@@ -164,19 +164,55 @@ def _comparison(settings: dict):
     return ds, time.perf_counter() - wall
 
 
-def _beside():
-    """A process to run the comparison beside the first run, where that is cheap: with a
-    second core and ``fork`` (the child starts with everything imported). Both compile
-    (the first time) and simulate at once, so a cold flagship run takes about as long as
-    its first scenario alone. None where it is not."""
-    import multiprocessing
-    import os
-    from concurrent.futures import ProcessPoolExecutor
+def _send_comparison(settings: dict, conn) -> None:
+    try:
+        conn.send(("ok", _comparison(settings)))
+    except BaseException as exc:
+        conn.send(("error", exc))
+    finally:
+        conn.close()
 
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    if (cores or 1) < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        return None
-    return ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
+
+class _Beside:
+    """The comparison run in a second process, started at once, where that is cheap: with
+    a second core and ``fork`` (the child starts with everything imported). Both processes
+    compile (the first time) and simulate together, so a cold flagship run takes about as
+    long as its first scenario alone. Elsewhere the comparison runs after the first, in
+    this process. The child is stopped if the first run fails or is interrupted."""
+
+    def __init__(self, settings: dict) -> None:
+        import multiprocessing
+        import os
+
+        self.settings, self.process = settings, None
+        cores = (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+                 else os.cpu_count()) or 1
+        if cores >= 2 and "fork" in multiprocessing.get_all_start_methods():
+            ctx = multiprocessing.get_context("fork")
+            self.conn, child = ctx.Pipe(duplex=False)
+            self.process = ctx.Process(target=_send_comparison, args=(settings, child),
+                                       daemon=True)
+            self.process.start()
+            child.close()
+
+    def result(self):
+        if self.process is None:
+            return _comparison(self.settings)
+        try:
+            kind, value = self.conn.recv()
+        except EOFError:
+            self.process.join()
+            raise RuntimeError("the comparison run's process ended without a result (exit "
+                               f"code {self.process.exitcode})") from None
+        self.process.join()
+        if kind == "error":
+            raise value
+        return value
+
+    def stop(self) -> None:
+        if self.process is not None and self.process.is_alive():
+            self.process.terminate()
+            self.process.join()
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -210,20 +246,15 @@ def _run(args: argparse.Namespace) -> int:
                                                     - scn.machine.supply.return_pressure_pa)
              if hydraulic else None)
     results, walls = {}, {}
-    pool = _beside() if len(scns) > 1 else None
+    beside = _Beside(settings) if len(scns) > 1 else None
     try:
-        comparison = pool.submit(_comparison, settings) if pool is not None else None
-        runs = []
-        for k, s in enumerate(scns):
-            if k == 1 and comparison is not None:
-                runs.append(comparison.result())
-                continue
-            wall = time.perf_counter()
-            runs.append((simulate(s, progress=not args.no_progress),
-                         time.perf_counter() - wall))
+        wall = time.perf_counter()
+        runs = [(simulate(scns[0], progress=not args.no_progress), time.perf_counter() - wall)]
+        if beside is not None:
+            runs.append(beside.result())
     finally:
-        if pool is not None:
-            pool.shutdown(cancel_futures=True)
+        if beside is not None:
+            beside.stop()
     for name, (ds, wall) in zip(outers, runs, strict=True):
         walls[name] = wall
         m = tracking_metrics(ds, mech)
