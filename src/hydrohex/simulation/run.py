@@ -267,27 +267,20 @@ def assemble(scn: Scenario) -> Assembly:
         w.command_offset[:] = scn.valve_offsets
     engine = engine_of(scn)
     sk.seed_sensors(int(scn.seed))
-    # each controller's functions alone first, on copies, so that a block that does not
-    # compile is named exactly; then the engine starts both on the measured initial plant;
-    # then their first steps on it must be finite
-    inner_args = lambda force_ref: (copy.deepcopy(inner_state), w.inner_measurement.copy(),
-                                    force_ref, reference[0, 24:30].copy(), inner_params,
-                                    np.zeros(6), np.zeros(6))
-    outer_args = lambda out: (copy.deepcopy(outer_state), w.measurement.copy(),
-                              reference[0].copy(), outer_params, copy.deepcopy(w.ctrl), out)
-    _checked(inner_spec, "init", inner_spec.init, *inner_args(np.zeros(6))[:3], inner_params)
-    _checked(inner_spec, "step", inner_spec.step, *inner_args(np.zeros(6)))
-    _checked(outer_spec, "init", outer_spec.init, *outer_args(None)[:3], outer_params)
-    _checked(outer_spec, "step", outer_spec.step, *outer_args(np.zeros(6)))
+    # each controller's functions alone first, on copies (a block that does not compile is
+    # named exactly); then the engine starts both on the measured initial plant; then their
+    # first steps on it must be finite
+    for spec, state, params in ((inner_spec, inner_state, inner_params),
+                                (outer_spec, outer_state, outer_params)):
+        _trial(spec, "init", state, params, w, reference[0])
+        _trial(spec, "step", state, params, w, reference[0])
     _checked((inner_spec, outer_spec), "step", engine.run_chunk, x, 0, 0, dt, outer_every,
              inner_every, reference, outer, outer_state, outer_params, inner, inner_state,
              inner_params, pl, w, record_every, np.zeros((1, sk.REC_SIZE)), True)
-    out = np.zeros(6)
-    _checked(outer_spec, "step", outer_spec.step, *outer_args(out))
-    _finite(outer_spec, out, "force reference")
-    command = inner_args(out)
-    _checked(inner_spec, "step", inner_spec.step, *command)
-    _finite(inner_spec, command[5], "valve command" if pl.n_actuator_states else "force")
+    force_ref = _trial(outer_spec, "step", outer_state, outer_params, w, reference[0])
+    _finite(outer_spec, force_ref, "force reference")
+    command = _trial(inner_spec, "step", inner_state, inner_params, w, reference[0], force_ref)
+    _finite(inner_spec, command, "valve command" if pl.n_actuator_states else "force")
     return Assembly(scn, engine, pl, x, w, substeps, jt, reference, ref_mech, inner,
                     inner_params, inner_state, outer, outer_params, outer_state, n_steps,
                     outer_every, inner_every, record_every)
@@ -296,6 +289,24 @@ def assemble(scn: Scenario) -> Assembly:
 def engine_of(scn: Scenario) -> sk.Engine:
     """The compiled engine for the scenario's leg set (and its valve and line)."""
     return sk.engine_for(scn.block("actuator").leg_set(scn.block("valve"), scn.block("line")))
+
+
+def _trial(spec, role: str, state, params, w, reference, force_ref=None) -> np.ndarray:
+    """Call a controller's ``init`` or ``step`` on copies of its state and of the engine's
+    last measurement (nothing of the run changes); the step's output."""
+    out = np.zeros(6)
+    state = copy.deepcopy(state)
+    if spec.kind == "inner_controller":
+        force_ref = np.zeros(6) if force_ref is None else force_ref
+        args = ((state, w.inner_measurement.copy(), force_ref, params) if role == "init" else
+                (state, w.inner_measurement.copy(), force_ref, reference[24:30].copy(),
+                 params, out, np.zeros(6)))
+    else:
+        args = ((state, w.measurement.copy(), reference.copy(), params) if role == "init" else
+                (state, w.measurement.copy(), reference.copy(), params, copy.deepcopy(w.ctrl),
+                 out))
+    _checked(spec, role, getattr(spec, role), *args)
+    return out
 
 
 def _finite(spec, out: np.ndarray, what: str) -> None:
