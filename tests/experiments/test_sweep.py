@@ -3,6 +3,7 @@ recorded, a killed sweep resumed with no run lost and none done twice."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import signal
 import subprocess
@@ -82,3 +83,103 @@ def test_a_killed_sweep_resumes_with_no_run_lost_and_none_done_twice(tmp_path):
     after = {p.name: p.stat().st_mtime_ns for p in runs.glob("*.parquet")}
     assert all(after[name] == mtime for name, mtime in before.items())  # not redone
     assert Path(tmp_path / "out" / "metrics.parquet").exists()
+
+
+RIG = {"kind": "rig", "duration_s": 0.2}
+
+
+def _mtimes(runs):
+    return {p.name: p.stat().st_mtime_ns for p in runs.glob("*.parquet")}
+
+
+def test_resume_reruns_what_was_written_for_other_settings_or_is_unreadable(tmp_path, capsys):
+    """A row is reused only for the run it was written for: other settings (here the
+    duration, as --quick would change it) or an unreadable or foreign file are run again,
+    and the sweep says how many; the untouched row is not."""
+    tasks = [Task("X", "a", 0, RIG), Task("X", "b", 0, RIG), Task("X", "c", 0, RIG)]
+    runs = tmp_path / "runs"
+    run_sweep(tasks, tmp_path, workers=1, progress=False)
+    before = _mtimes(runs)
+    changed = [Task("X", "a", 0, {**RIG, "duration_s": 0.3}), tasks[1], tasks[2]]
+    (runs / f"{tasks[1].run_id}.parquet").write_bytes(b"truncated")
+    capsys.readouterr()
+    table = run_sweep(changed, tmp_path, workers=1, resume=True, progress=False)
+    assert "1 stored run(s) written for other settings, parameters or code and 1 " \
+           "unreadable one(s) are run again" in capsys.readouterr().err
+    after = _mtimes(runs)
+    assert after[f"{tasks[2].run_id}.parquet"] == before[f"{tasks[2].run_id}.parquet"]
+    assert after[f"{tasks[0].run_id}.parquet"] != before[f"{tasks[0].run_id}.parquet"]
+    assert (table.status == "ok").all() and len(table) == 3
+    assert set(table.digest) == {t.digest for t in changed}
+    # a row copied under another run's name is not that run's
+    (runs / f"{tasks[2].run_id}.parquet").write_bytes(
+        (runs / f"{tasks[0].run_id}.parquet").read_bytes())
+    table = run_sweep(changed, tmp_path, workers=1, resume=True, progress=False)
+    assert sorted(table.run_id) == sorted(t.run_id for t in changed)
+    assert "1 unreadable" in capsys.readouterr().err
+
+
+def test_the_digest_covers_the_parameter_file(tmp_path):
+    srs = Path(__file__).resolve().parents[2] / "src" / "hydrohex" / "parameters" / "srs.toml"
+    copy = tmp_path / "machine.toml"
+    copy.write_text(srs.read_text())
+    same = Task("X", "a", 0, {**RIG, "params": str(copy)})
+    before = same.digest
+    copy.write_text(srs.read_text() + "\n# edited\n")  # any change of the file counts
+    assert Task("X", "a", 0, {**RIG, "params": str(copy)}).digest != before
+
+
+def test_levels_that_share_a_run_id_are_refused_when_the_tasks_are_made():
+    from hydrohex.experiments.definitions import Experiment
+
+    e = dataclasses.replace(EXPERIMENTS["S5"], levels={"mass 30 %": {}, "mass 30 %!": {}})
+    with pytest.raises(ValueError, match=r"levels 'mass 30 %' and 'mass 30 %!' would be "
+                                         r"stored under one run id"):
+        tasks_of([e])
+    assert isinstance(e, Experiment)
+    # a minus sign is not dropped: −30 % and 30 % are two runs
+    assert Task("S5", "mass −30 %", 0, {}).run_id != Task("S5", "mass 30 %", 0, {}).run_id
+
+
+WORKER_SCRIPT = textwrap.dedent("""
+    import sys
+    from hydrohex.experiments import Task, run_sweep
+    if __name__ == "__main__":
+        tasks = [Task("X", f"l{i}", 0, {"kind": "rig", "duration_s": 30.0}) for i in range(2)]
+        run_sweep(tasks, sys.argv[1], workers=1, progress=False)
+""")
+
+
+def _children(pid: int) -> list[int]:
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="parent-death signal: Linux")
+def test_the_workers_of_a_killed_sweep_end_with_it(tmp_path):
+    script = tmp_path / "sweep.py"
+    script.write_text(WORKER_SCRIPT)
+    proc = subprocess.Popen([sys.executable, str(script), str(tmp_path / "out")],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    workers = []
+    while not workers:  # the pool's worker (besides the resource tracker) has started
+        assert proc.poll() is None and time.monotonic() < deadline
+        time.sleep(0.2)
+        workers = [c for c in _children(proc.pid)
+                   if b"resource_tracker" not in Path(f"/proc/{c}/cmdline").read_bytes()]
+    time.sleep(2.0)  # into its run
+    proc.kill()  # the sweep's process alone, as a crash or the OOM killer would
+    proc.wait()
+    deadline = time.monotonic() + 20
+    while any(Path(f"/proc/{w}").exists() and "Z" not in Path(f"/proc/{w}/stat").read_text()
+              .rsplit(")", 1)[1].split()[0] for w in workers):
+        assert time.monotonic() < deadline, f"workers {workers} outlived the sweep"
+        time.sleep(0.2)

@@ -4,14 +4,22 @@ Each run writes its own results as it finishes, atomically (written to a tempora
 then renamed): ``runs/<run id>.parquet`` (one row: the metrics, or the error of a failed
 run) and ``runs/<run id>.nc`` (the run's signals, decimated). A killed sweep therefore
 loses only the runs in flight; ``resume=True`` skips every run already written, so none is
-done twice. The executor is a local process pool by default; a ``dask.distributed`` client
+done twice — but only a run written for the same thing: each row carries its task's
+:attr:`Task.digest` (the settings, the parameter file's content and the package's source),
+and a row that does not match it, cannot be read, names another run or lost its signals
+file is run again (and said so). The executor is a local process pool by default, whose
+workers end with the sweep's process even when it is killed; a ``dask.distributed`` client
 (``Client(...).get_executor()``) runs the same tasks on a cluster.
 """
 
 from __future__ import annotations
 
+import functools
+import hashlib
+import json
 import os
 import re
+import sys
 import time
 import traceback
 from collections.abc import Iterable
@@ -38,20 +46,69 @@ class Task:
 
     @property
     def run_id(self) -> str:
-        slug = re.sub(r"[^A-Za-z0-9.+-]+", "_", self.level).strip("_")
+        level = self.level.replace("\u2212", "-")  # a minus sign keeps its meaning
+        slug = re.sub(r"[^A-Za-z0-9.+-]+", "_", level).strip("_")
         return f"{self.experiment}__{slug}__r{self.repetition}"
+
+    @property
+    def digest(self) -> str:
+        """What the run's result depends on: its settings, the content of its parameter
+        set and the package's source (a row written for anything else is not this run's)."""
+        text = json.dumps({"settings": self.settings,
+                           "params": _file_digest(str(self.settings.get("params", "srs"))),
+                           "code": _code_digest()}, sort_keys=True, default=repr)
+        return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+@functools.cache
+def _code_digest() -> str:
+    """Digest of every source and data file of the package."""
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha256()
+    for path in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".toml")):
+        h.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes())
+    return h.hexdigest()
+
+
+def _file_digest(source: str) -> str:
+    from hydrohex.parameters.loader import BUILTIN_SETS
+
+    path = (Path(__file__).resolve().parents[1] / "parameters" / f"{source}.toml"
+            if source in BUILTIN_SETS else Path(source))
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return f"unreadable:{source}"  # the run itself reports the missing file
 
 
 def tasks_of(experiments: Iterable, quick: bool = False) -> list[Task]:
-    """The tasks of the given :class:`~hydrohex.experiments.definitions.Experiment` s."""
-    return [Task(e.key, level, rep, settings) for e in experiments
-            for level, rep, settings in e.runs(quick)]
+    """The tasks of the given :class:`~hydrohex.experiments.definitions.Experiment` s.
+
+    Raises
+    ------
+    ValueError
+        If two runs would be stored under one id (levels that differ only in characters
+        an id cannot hold), naming both levels.
+    """
+    tasks = [Task(e.key, level, rep, settings) for e in experiments
+             for level, rep, settings in e.runs(quick)]
+    seen: dict[str, str] = {}
+    for t in tasks:
+        other = seen.setdefault(t.run_id, t.level)
+        if other != t.level:
+            raise ValueError(f"experiment {t.experiment}: levels {other!r} and {t.level!r} "
+                             f"would be stored under one run id ({t.run_id}); rename one")
+    return tasks
 
 
 def _atomic(path: Path, write) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    write(tmp)
-    os.replace(tmp, path)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 def _store(ds, path: Path) -> None:
@@ -72,13 +129,15 @@ def run_task(task: Task, out_dir: str) -> dict:
 
     runs = Path(out_dir) / "runs"
     row = {"experiment": task.experiment, "level": task.level,
-           "repetition": task.repetition, "run_id": task.run_id, "pid": os.getpid()}
+           "repetition": task.repetition, "run_id": task.run_id, "digest": task.digest,
+           "signals": False, "pid": os.getpid()}
     start = time.perf_counter()
     try:
         values, ds = execute(task.settings)
         row.update(status="ok", error="", **values)
         if ds is not None:
             _store(ds, runs / f"{task.run_id}.nc")
+            row["signals"] = True
     except Exception as exc:  # a failed run is a result too
         last = traceback.extract_tb(exc.__traceback__)[-1]
         row.update(status="failed", error=f"{type(exc).__name__}: {exc} ({last.name})")
@@ -89,8 +148,30 @@ def run_task(task: Task, out_dir: str) -> dict:
 
 
 def done_ids(out_dir: str | Path) -> set[str]:
-    """Run ids whose rows are written in ``out_dir``."""
+    """Run ids whose rows are written in ``out_dir`` (readable or not)."""
     return {p.stem for p in (Path(out_dir) / "runs").glob("*.parquet")}
+
+
+def _stored(task: Task, runs: Path) -> str:
+    """Whether the task's stored result is its own: ``"ok"``, or why not (``"missing"``,
+    ``"unreadable"``, ``"stale"``: written for other settings, parameters or code)."""
+    path = runs / f"{task.run_id}.parquet"
+    if not path.exists():
+        return "missing"
+    try:
+        row = pd.read_parquet(path).iloc[0]
+        if row["run_id"] != task.run_id:
+            return "unreadable"  # a row copied under another run's name
+        if row.get("digest") != task.digest:
+            return "stale"
+        if row.get("signals"):
+            import xarray as xr
+
+            with xr.open_dataset(runs / f"{task.run_id}.nc") as ds:
+                ds.load()
+    except Exception:  # any unreadable file is rerun
+        return "unreadable"
+    return "ok"
 
 
 def read_table(out_dir: str | Path, tasks: Iterable[Task] | None = None) -> pd.DataFrame:
@@ -110,20 +191,26 @@ def run_sweep(tasks: list[Task], out_dir: str | Path, executor: Executor | None 
     """Run ``tasks`` (skipping those already done with ``resume``) and return their table,
     also written to ``out_dir/metrics.parquet``."""
     out = Path(out_dir)
-    (out / "runs").mkdir(parents=True, exist_ok=True)
-    done = done_ids(out) if resume else set()
-    if not resume:
-        for t in tasks:
-            for suffix in (".parquet", ".nc"):
-                (out / "runs" / f"{t.run_id}{suffix}").unlink(missing_ok=True)
-    pending = [t for t in tasks if t.run_id not in done]
+    runs = out / "runs"
+    runs.mkdir(parents=True, exist_ok=True)
+    state = {t.run_id: _stored(t, runs) if resume else "missing" for t in tasks}
+    redo = {why: sum(v == why for v in state.values()) for why in ("stale", "unreadable")}
+    if any(redo.values()):
+        print(f"resume: {redo['stale']} stored run(s) written for other settings, parameters "
+              f"or code and {redo['unreadable']} unreadable one(s) are run again",
+              file=sys.stderr)
+    pending = [t for t in tasks if state[t.run_id] != "ok"]
+    for t in pending:
+        for suffix in (".parquet", ".nc"):
+            (runs / f"{t.run_id}{suffix}").unlink(missing_ok=True)
     own = executor is None and len(pending) > 0
     if own:
         import multiprocessing
 
         executor = ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1,
                                                        len(pending)),
-                                       mp_context=multiprocessing.get_context("spawn"))
+                                       mp_context=multiprocessing.get_context("spawn"),
+                                       initializer=_end_with_parent, initargs=(os.getpid(),))
     try:
         _drive(executor, pending, str(out), len(tasks) - len(pending), len(tasks), progress)
     finally:
@@ -132,6 +219,21 @@ def run_sweep(tasks: list[Task], out_dir: str | Path, executor: Executor | None 
     table = read_table(out, tasks)
     _atomic(out / "metrics.parquet", lambda p: table.to_parquet(p, index=False))
     return table
+
+
+def _end_with_parent(parent: int) -> None:
+    """A worker of the sweep's own pool ends when the sweep's process does, even killed
+    (Linux: the kernel's parent-death signal; elsewhere a worker ends after its run)."""
+    import ctypes
+    import signal
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:  # the parent died before the signal was armed
+        os._exit(1)
 
 
 def _drive(executor, pending, out, skipped, total, progress) -> None:

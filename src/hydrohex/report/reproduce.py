@@ -26,7 +26,7 @@ def level_table(rows: pd.DataFrame, experiment: Experiment) -> pd.DataFrame:
     rows = rows[rows.experiment == experiment.key]
     order = [lv for lv in experiment.levels if lv in set(rows.level)]
     numeric = rows.drop(columns=["experiment", "repetition", "run_id", "status", "error",
-                                 "pid", "wall_s"], errors="ignore")
+                                 "pid", "wall_s", "digest", "signals"], errors="ignore")
     table = numeric.groupby("level").mean(numeric_only=True).reindex(order)
     table = table.dropna(axis=1, how="all")  # metrics this experiment's runs do not make
     status = rows.groupby("level").apply(
