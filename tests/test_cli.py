@@ -154,3 +154,15 @@ def test_experiment_command_judges_the_findings(tmp_path, capsys):
     assert "Proposition 1" in out and ": yes" in out
     assert main(["experiment", "X9", "--output", str(tmp_path)]) == 2
     assert "valid: M1" in capsys.readouterr().err
+
+
+def test_time_in_the_end_stops_is_the_longest_legs_not_the_sum():
+    """Six legs each 2.9 s in a buffer of a 3 s run is 2.9 s (leg k), not 17.4 s."""
+    import numpy as np
+
+    from hydrohex import cli
+
+    per_leg = xr.DataArray(np.array([2.5, 2.9, 2.9, 0.1, 0.0, 2.0]), dims="leg",
+                           coords={"leg": [1, 2, 3, 4, 5, 6]})
+    assert cli._longest_leg(per_leg) == "2.900 s (leg 2)"
+    assert cli._longest_leg(per_leg * 0) == "0.000 s"

@@ -215,6 +215,16 @@ class _Beside:
             self.process.join()
 
 
+def _longest_leg(per_leg) -> str:
+    """A time per leg as the longest one and its leg (never summed over the legs, which
+    would give a time longer than the run)."""
+    import numpy as np
+
+    k = int(np.argmax(per_leg.values))
+    value = float(per_leg[k])
+    return f"{value:.3f} s (leg {int(per_leg.leg[k])})" if value > 0 else "0.000 s"
+
+
 def _run(args: argparse.Namespace) -> int:
     import pandas as pd
     from rich.console import Console
@@ -281,8 +291,8 @@ def _run(args: argparse.Namespace) -> int:
             f"{float(abs(results[n][0].load_pressure).max()) / 1e5:.1f} bar" for n in outers))
         table.add_row("cavitation (floored pressures)", *(
             f"{int(results[n][0].cavitation_count.sum())}" for n in outers))
-        table.add_row("time in end-stop buffers", *(
-            f"{float(results[n][0].end_stop_time.sum()):.3f} s" for n in outers))
+        table.add_row("time in end-stop buffers (longest leg)", *(
+            _longest_leg(results[n][0].end_stop_time) for n in outers))
         table.add_row("sub-steps per plant step", *(
             f"plant {ds.attrs['plant_substeps']}, valve {ds.attrs['valve_substeps']}"
             for _ in outers))
