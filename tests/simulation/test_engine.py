@@ -99,3 +99,26 @@ def test_a_machine_without_hydraulics_runs_force_sources_and_refuses_hydraulic_l
     assert np.all(np.isfinite(ds.jack_length.values))
     with pytest.raises(ParameterError, match=r"\[oil\]: missing section"):
         simulate(Scenario(machine=bare, actuator="hydraulic", duration_s=0.5))
+
+
+def test_a_run_too_long_for_memory_is_refused_before_anything_is_allocated(srs):
+    """36 floats of reference and 79 of record per millisecond: 1e9 s is about 2.3 PiB."""
+    with pytest.raises(ValueError, match=r"duration_s = 1e\+09 with record_period_s = 0\.001 "
+                                         r"needs about 2,30[0-9],[0-9]{3}\.[0-9] GiB"):
+        simulate(Scenario(machine=srs, duration_s=1e9))
+
+
+def test_a_plant_far_stiffer_than_its_step_is_refused_with_its_cost(srs):
+    """A typo in a leakage (1e-6 for 1e-13 m³/(s Pa)) makes the chambers 1,000× stiffer:
+    the run is refused naming the parameters and the wall time, unless allowed."""
+    import dataclasses
+
+    typo = dataclasses.replace(srs, actuator=dataclasses.replace(srs.actuator,
+                                                                 leakage_b2_m3_s_pa=1e-6))
+    scn = Scenario(machine=typo, actuator="hydraulic", duration_s=0.002)
+    with pytest.raises(ValueError, match=r"the plant needs [0-9,]+ RK4 sub-steps per 0\.2 ms "
+                                         r"step .*\[actuator\] leakages.*wall time per "
+                                         r"simulated second"):
+        simulate(scn)
+    n = simulate(dataclasses.replace(scn, max_substeps=10_000)).attrs["plant_substeps"]
+    assert n > 100

@@ -63,7 +63,7 @@ SETTINGS: dict[str, str] = {
     "supply_drop_factor": _POS, "seed": _INT, "metrics_start_s": _NONNEG, "oscillation": _BOOL,
     "perturbation": _BOOL, "plant_mass_add_kg": _NONNEG, "outer_smallest_eigenvalue": _POS,
     "outer_filter_hz": _POS, "period_s": _POS, "design_laps": _BOOL, "theoretical": _BOOL,
-    "alpha": _POS,
+    "alpha": _POS, "max_substeps": _INT, "max_memory_gib": _POS,
 }
 
 # a sampled trajectory from a file instead of a profile: the table of the ``trajectory``
@@ -235,7 +235,8 @@ def build_scenario(settings: dict, machine: MachineParameters | None = None):
 #: Scenario's: one schema, one set of defaults).
 SCENARIO_KEYS = ("duration_s", "actuator", "valve", "line", "inner_controller",
                  "outer_controller", "kp_n_m", "kd_n_s_m", "inner_period_s", "outer_period_s",
-                 "record_period_s", "seed", "block_settings")
+                 "record_period_s", "seed", "block_settings", "max_substeps",
+                 "max_memory_gib")
 
 
 def _renamed(s: dict, **names: str) -> dict:

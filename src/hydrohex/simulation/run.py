@@ -76,6 +76,8 @@ class Scenario:
     supply: SupplyProfile = field(default_factory=SupplyProfile)
     plant_substeps: int | None = None
     valve_substeps: int | None = None
+    max_substeps: int = 100
+    max_memory_gib: float = 8.0
     seed: int = 0
     block_settings: dict = field(default_factory=dict)
 
@@ -126,6 +128,10 @@ class Scenario:
             if value is not None and not (isinstance(value, int) and value >= 1):
                 raise ValueError(f"{name} = {value!r}: must be a positive integer or None "
                                  "(chosen from the fastest eigenvalue)")
+        if not (isinstance(self.max_substeps, int) and self.max_substeps >= 1):
+            raise ValueError(f"max_substeps = {self.max_substeps!r}: must be a positive integer")
+        if not (isinstance(self.max_memory_gib, int | float) and self.max_memory_gib > 0):
+            raise ValueError(f"max_memory_gib = {self.max_memory_gib!r}: must be positive")
         if not (isinstance(self.line_modes, int) and 1 <= self.line_modes <= 20):
             raise ValueError(f"line_modes = {self.line_modes!r}: must be an integer 1..20")
         if not (math.isfinite(self.pressure_gain) and self.pressure_gain > 0):
@@ -250,6 +256,7 @@ def assemble(scn: Scenario) -> Assembly:
     outer_every = scn.steps_per("outer_period_s")
     inner_every = scn.steps_per("inner_period_s")
     record_every = scn.steps_per("record_period_s")
+    _check_memory(scn, n_steps, outer_every, record_every)
     ref_mech = pack_mechanics(scn.belief,
                               legless=not blocks.resolve_mechanics(scn.controller_mechanics))
     n_outer = n_steps // outer_every + 1
@@ -284,6 +291,41 @@ def assemble(scn: Scenario) -> Assembly:
     return Assembly(scn, engine, pl, x, w, substeps, jt, reference, ref_mech, inner,
                     inner_params, inner_state, outer, outer_params, outer_state, n_steps,
                     outer_every, inner_every, record_every)
+
+
+#: Wall time per plant RK4 sub-step and per valve RK4 step of the standard hydraulic plant
+#: (``benchmarks.hydraulic_plant``: 5.5 µs per step with one plant and two valve sub-steps,
+#: 13.4 µs with four three-stage valve steps), for the estimate of a stiff run's cost.
+PLANT_SUBSTEP_S, VALVE_SUBSTEP_S = 4e-6, 2e-6
+
+
+def _check_memory(scn: Scenario, n_steps: int, outer_every: int, record_every: int) -> None:
+    """Refuse a run whose arrays would not fit ``max_memory_gib`` before allocating them:
+    the reference and its joint trajectory (72 floats per outer tick) and the record with
+    the dataset built from it (three times 79 floats per record row)."""
+    need = 8 * (72 * (n_steps // outer_every + 1) + 3 * sk.REC_SIZE * (n_steps // record_every
+                                                                       + 1)) / 2**30
+    if need > scn.max_memory_gib:
+        raise ValueError(
+            f"duration_s = {scn.end_s:g} with record_period_s = {scn.record_period_s:g} "
+            f"needs about {need:,.1f} GiB for the reference and the record (max_memory_gib = "
+            f"{scn.max_memory_gib:g}): shorten the run, record less often, or raise "
+            "max_memory_gib to go ahead")
+
+
+def _check_substeps(scn: Scenario, what: str, n: int, eigenvalue: float, sources: str,
+                    per_step: int) -> None:
+    """Refuse a plant far stiffer than its step (a typo in a parameter, mostly) before it
+    runs for hours, unless the scenario raised ``max_substeps``."""
+    if n <= scn.max_substeps:
+        return
+    cost = PLANT_SUBSTEP_S if what == "plant" else VALVE_SUBSTEP_S
+    wall = per_step * cost / scn.plant_period_s
+    raise ValueError(
+        f"the {what} needs {n:,} RK4 sub-steps per {scn.plant_period_s * 1e3:g} ms step (its "
+        f"fastest eigenvalue {eigenvalue:.3g} 1/s, set by {sources}; check them for a typo): "
+        f"about {wall:,.0f} s of wall time per simulated second. Set max_substeps = {n} (or "
+        f"{what}_substeps) to run it anyway")
 
 
 def engine_of(scn: Scenario) -> sk.Engine:
@@ -462,8 +504,15 @@ def initial_plant(scn: Scenario, jt):
     extreme = jt.pose[np.argmax(np.abs(jt.q - h.neutral_length).max(axis=1))]
     lam_plant = plant.fastest_plant_eigenvalue(engine_of(scn), pl, x, p_s0, scn.line, extreme)
     n_sub = scn.plant_substeps or plant.substeps_for(lam_plant, dt)
+    if scn.plant_substeps is None:
+        _check_substeps(scn, "plant", n_sub, lam_plant, "the chambers and lines: [actuator] "
+                        "leakages and volumes, [oil] bulk modulus, [lines] sound speed", n_sub)
     lam_valve = plant.fastest_valve_eigenvalue(h, scn.valve, p_s0)
     per_node = scn.valve_substeps or plant.substeps_for(lam_valve, dt / (2 * n_sub))
+    if scn.valve_substeps is None and h.n_valve:
+        _check_substeps(scn, "valve", 2 * n_sub * per_node, lam_valve,
+                        f"the {blocks.block_name('valve', scn.valve)} valve's section",
+                        2 * n_sub * per_node)
     pl = pl._replace(n_sub=n_sub, valve_per_node=per_node)
     w = sk.make_engine_work(n_state, h.n_valve, n_sub)
     w.valve_x[:] = valve_x
