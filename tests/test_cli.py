@@ -166,3 +166,35 @@ def test_time_in_the_end_stops_is_the_longest_legs_not_the_sum():
                            coords={"leg": [1, 2, 3, 4, 5, 6]})
     assert cli._longest_leg(per_leg) == "2.900 s (leg 2)"
     assert cli._longest_leg(per_leg * 0) == "0.000 s"
+
+
+def test_outputs_are_published_all_or_nothing(tmp_path):
+    """A write that fails leaves the folder as the earlier run left it; a successful one
+    replaces the earlier run's files, a stale comparison file included."""
+    from hydrohex import cli
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "run.nc").write_text("earlier")
+    (out / "run_indi.nc").write_text("earlier comparison")
+    (out / "notes.txt").write_text("the user's")
+
+    def broken(path):
+        raise OSError("disk full")
+
+    with pytest.raises(OSError, match="disk full"):
+        cli._publish(out, {"run.nc": lambda p: p.write_text("new"), "metrics.csv": broken},
+                     old=("run*.nc", "metrics.csv"))
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt", "run.nc", "run_indi.nc"]
+    assert (out / "run.nc").read_text() == "earlier"
+    cli._publish(out, {"run.nc": lambda p: p.write_text("new"),
+                       "metrics.csv": lambda p: p.write_text("m")}, old=("run*.nc",))
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.csv", "notes.txt", "run.nc"]
+    assert (out / "run.nc").read_text() == "new"
+
+
+def test_a_failed_run_leaves_no_output_folder(tmp_path, capsys):
+    out = tmp_path / "new"
+    assert main(["run", "--duration", "1e9", "--no-progress", "--output", str(out)]) == 2
+    assert "needs about" in capsys.readouterr().err
+    assert not out.exists()

@@ -241,7 +241,8 @@ def _run(args: argparse.Namespace) -> int:
     outers = [blocks.block_name("outer_controller", s.outer_controller) for s in scns]
     scn = scns[0]
     out = args.output or Path("hydrohex-output") / scn.trajectory.name
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--output {out}: exists and is not a folder")
     hydraulic = scn.block("actuator").hydraulic
     legs = (f"hydraulic legs ({blocks.block_name('valve', scn.valve)} valves, lines "
             f"{blocks.block_name('line', scn.line)}), "
@@ -271,8 +272,6 @@ def _run(args: argparse.Namespace) -> int:
         if scale is not None:
             m["force_error_rms"] = metrics.force_errors(ds, scale)["force_error_rms"]
         results[name] = (ds, m)
-        suffix = "" if name == outers[0] else f"_{name}"
-        ds.to_netcdf(out / f"run{suffix}.nc")
     table = Table(title="tracking errors (whole run; Cartesian pose by forward kinematics)")
     table.add_column("quantity")
     for name in outers:
@@ -300,11 +299,43 @@ def _run(args: argparse.Namespace) -> int:
     console.print("wall time " + ", ".join(
         f"{n} {walls[n]:.2f} s ({scn.end_s / walls[n]:.1f}x real time)" for n in outers)
         + " (compilation included)")
-    png = tracking_error_figure(ds, mech, out / "tracking_errors.png")
-    pd.DataFrame({n: results[n][1] for n in outers}).to_csv(out / "metrics.csv")
-    console.print(f"wrote {out / 'run.nc'}, {png} and {out / 'metrics.csv'} (output folder: "
-                  f"{out})")
+    files = {f"run{'' if n == outers[0] else '_' + n}.nc":
+             (lambda path, d=results[n][0]: d.to_netcdf(path)) for n in outers}
+    files["tracking_errors.png"] = lambda path: tracking_error_figure(ds, mech, path)
+    files["metrics.csv"] = lambda path: pd.DataFrame(
+        {n: results[n][1] for n in outers}).to_csv(path)
+    _publish(out, files, old=("run*.nc", "tracking_errors.png", "metrics.csv"))
+    console.print(f"wrote {out / 'run.nc'}, {out / 'tracking_errors.png'} and "
+                  f"{out / 'metrics.csv'} (output folder: {out})")
     return 0
+
+
+def _publish(out: Path, files: dict, old: tuple[str, ...]) -> None:
+    """Write ``files`` (name → writer of a path) into ``out`` all or nothing: into a
+    staging folder first, then — every file written — the earlier run's files (``old``
+    patterns) removed and the new ones moved in. A failure leaves ``out`` as it was (and
+    no new empty folder)."""
+    import os
+    import shutil
+    import tempfile
+
+    created = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=".staging-", dir=out))
+    try:
+        for name, write in files.items():
+            write(stage / name)
+        for pattern in old:
+            for path in out.glob(pattern):
+                path.unlink()
+        for name in files:
+            os.replace(stage / name, out / name)
+    except BaseException:
+        if created:
+            shutil.rmtree(out, ignore_errors=True)
+        raise
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
 
 
 # ---------------------------------------------------------------------------- sweeps
