@@ -198,3 +198,53 @@ def test_a_failed_run_leaves_no_output_folder(tmp_path, capsys):
     assert main(["run", "--duration", "1e9", "--no-progress", "--output", str(out)]) == 2
     assert "needs about" in capsys.readouterr().err
     assert not out.exists()
+
+
+@pytest.mark.parametrize(("argv", "toml", "message"), [
+    (["run"], 'profile = "profile1"\nprofile_kwargs = { bogus = 1 }\n',
+     r"profile1: unknown option 'bogus'; valid: amplitude_m"),
+    (["run"], 'profile = "profile1"\nprofile_kwargs = { lead_in = "false" }\n',
+     r"profile1: lead_in = 'false': must be true or false"),
+    (["run"], 'actuator = "hydraulic"\nsupply_drop_at_s = 1.0\n',
+     r"supply_drop_at_s needs supply_drop_factor beside it"),
+    (["run"], 'kind = "rig"\n', r"kind = 'rig': the single-actuator rig's"),
+    (["run"], "alpha = 0.4\n", r"alpha = 0.4: the single-actuator rig's"),
+    (["run", "--seed", "4294967296"], None, r"seed = 4294967296: must be 0 … 2³² − 1"),
+    (["run", "--seed", "-1"], None, r"seed = -1: must be 0"),
+    (["run", "--duration", "1e-6"], None, r"duration_s = 1e-06: shorter than one outer-loop"),
+    (["run", "--scenario", "missing.toml"], None, r"--scenario missing.toml: no such file"),
+    (["sweep", "F1", "--workers", "-1"], None, r"--workers -1: must be at least 1"),
+    (["sweep", "F1", "--repetitions", "0"], None, r"--repetitions 0: must be at least 1"),
+    (["analyze", "indi", "--alpha", "0"], None, r"--alpha 0.0: must be positive"),
+])
+def test_bad_inputs_get_one_line_naming_what_is_wrong(tmp_path, capsys, monkeypatch, argv,
+                                                      toml, message):
+    import re
+
+    monkeypatch.chdir(tmp_path)
+    if toml is not None:
+        (tmp_path / "s.toml").write_text(toml)
+        argv = [*argv, "--scenario", "s.toml"]
+    if argv[0] != "analyze" and "--output" not in argv:
+        argv = [*argv, "--output", str(tmp_path / "out")]
+    assert main([*argv, "--no-progress"] if argv[0] != "analyze" else argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("hydrohex: error:") and "\n" not in err
+    assert re.search(message, err), err
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_empty_output_folder_is_refused(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["run", "--output", ""])
+    assert stop.value.code == 2
+    assert "--output: an empty name; give a folder" in capsys.readouterr().err
+
+
+def test_analyze_indi_agrees_with_is_stable(capsys):
+    """α = 0.502 is above H(z)'s bound 0.5 but below the closed loop's 0.5 + K_p T/4."""
+    from hydrohex.analysis import indi_stability
+
+    assert not indi_stability.is_stable(0.502, 2e-4, kp=80.0)
+    assert main(["analyze", "indi", "--alpha", "0.502"]) == 0
+    assert "unstable (α must exceed 0.5040)" in " ".join(capsys.readouterr().out.split())

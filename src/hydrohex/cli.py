@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import sys
 import time
 import tomllib
@@ -17,6 +18,13 @@ from hydrohex import blocks
 FLAGSHIP = {"profile": "profile2_roll_pitch", "actuator": "hydraulic",
             "inner_controller": "indi", "outer_controller": "indi",
             "compare_with": "feedforward_pd"}
+
+def _folder(text: str) -> Path:
+    """An ``--output`` folder: not empty (``''`` would be the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty name; give a folder for the results")
+    return Path(text)
+
 
 EXAMPLES = {
     "run": "hydrohex run                      # the flagship: dual INDI beside feedforward + PD\n"
@@ -42,7 +50,7 @@ def _sub(sub, name: str, text: str) -> argparse.ArgumentParser:
 
 def _sweep_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true", help="shorter runs, fewer levels")
-    p.add_argument("--output", type=Path, default=None, metavar="DIR", help="output folder")
+    p.add_argument("--output", type=_folder, default=None, metavar="DIR", help="output folder")
     p.add_argument("--workers", type=int, default=None, metavar="N",
                    help="local worker processes (default: one per core)")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
@@ -80,7 +88,7 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--compare-with", default=None, metavar="NAME",
                      help="a second outer controller run beside, or 'none'")
     run.add_argument("--seed", type=int, default=None, help="seed of the sensor noise")
-    run.add_argument("--output", type=Path, default=None, metavar="DIR",
+    run.add_argument("--output", type=_folder, default=None, metavar="DIR",
                      help="output folder (default: hydrohex-output/<profile>)")
     run.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
@@ -106,7 +114,7 @@ def _build_parser() -> argparse.ArgumentParser:
                     help="believed centre of gravity moved along body x (m)")
     an.add_argument("--poses", type=int, default=200, help="poses of the workspace map")
     an.add_argument("--alpha", type=float, default=1.0, help="α = Ĝ/G of the SISO loop")
-    an.add_argument("--output", type=Path, default=Path("hydrohex-output"), metavar="DIR")
+    an.add_argument("--output", type=_folder, default=Path("hydrohex-output"), metavar="DIR")
 
     pa = _sub(sub, "params", "print or validate a parameter file")
     pa.add_argument("action", choices=("show", "check"))
@@ -120,6 +128,8 @@ def _settings(args: argparse.Namespace) -> dict:
     from hydrohex.experiments.runs import anchor_paths, check_settings
 
     if args.scenario is not None:
+        if not args.scenario.is_file():
+            raise ValueError(f"--scenario {args.scenario}: no such file")
         try:
             settings = tomllib.loads(args.scenario.read_text())
         except tomllib.TOMLDecodeError as exc:
@@ -136,9 +146,16 @@ def _settings(args: argparse.Namespace) -> dict:
     settings.update({k: v for k, v in given.items() if v is not None})
     if settings.get("actuator") == "force_source" and args.inner_controller is None:
         settings["inner_controller"] = "passthrough"
-    if settings.get("compare_with") == "none":
-        settings.pop("compare_with")
-    return check_settings(settings, where)
+    if "compare_with" in settings and settings["compare_with"] in (
+            "none", settings.get("outer_controller", "feedforward_pd")):
+        settings.pop("compare_with")  # nothing to compare with (or itself: run it once)
+    settings = check_settings(settings, where)
+    if settings.get("kind", "engine") != "engine" or "alpha" in settings:
+        key = "alpha" if "alpha" in settings else "kind"
+        raise ValueError(f"{where}: {key} = {settings[key]!r}: the single-actuator rig's; "
+                         "hydrohex run runs the hexapod (run a rig experiment with hydrohex "
+                         "experiment, e.g. S4)")
+    return settings
 
 
 def _scenarios(settings: dict) -> list:
@@ -355,6 +372,11 @@ def _executor(args):
     return client.get_executor(), client
 
 
+def _workers(args: argparse.Namespace) -> None:
+    if getattr(args, "workers", None) is not None and args.workers < 1:
+        raise ValueError(f"--workers {args.workers}: must be at least 1")
+
+
 def _experiment(args: argparse.Namespace, repetitions: int | None = None) -> int:
     import dataclasses
 
@@ -364,6 +386,7 @@ def _experiment(args: argparse.Namespace, repetitions: int | None = None) -> int
     from hydrohex.report import reproduce as rp
 
     e = experiments.get(args.key)
+    _workers(args)
     if repetitions is not None:
         if repetitions < 1:
             raise ValueError(f"--repetitions {repetitions}: must be at least 1")
@@ -454,12 +477,17 @@ def _analyze(args: argparse.Namespace) -> int:
     elif args.what == "bode":
         _bode(args)
     else:
+        if not (math.isfinite(args.alpha) and args.alpha > 0):
+            raise ValueError(f"--alpha {args.alpha}: must be positive (α = Ĝ/G)")
         pole = (args.alpha - 1) / args.alpha
-        if args.alpha <= 0.5:
-            print(f"SISO INDI, α = {args.alpha}: pole of H(z) at {pole:.3f}, outside the unit "
-                  "circle: unstable (α must exceed 0.5), no margins to speak of")
+        kp, period = 80.0, 2e-4
+        if not indi_stability.is_stable(args.alpha, period, kp=kp):
+            bound = 0.5 + kp * period / 4
+            print(f"SISO INDI, α = {args.alpha}: pole of H(z) at {pole:.3f}; with K_p = 80 "
+                  f"1/s at 5 kHz the closed loop is unstable (α must exceed {bound:.4f}), no "
+                  "margins to speak of")
         else:
-            m = indi_stability.margins(indi_stability.open_loop(args.alpha, 80.0, 2e-4))
+            m = indi_stability.margins(indi_stability.open_loop(args.alpha, kp, period))
             print(f"SISO INDI, α = {args.alpha}: pole of H(z) at {pole:.3f}, stable; with "
                   f"K_p = 80 1/s at 5 kHz the gain margin is {m.gain_margin:.3g}, the phase "
                   f"margin {m.phase_margin_deg:.1f}°")
@@ -524,7 +552,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _build_parser().parse_args(argv)
     commands = {"run": _run, "experiment": _experiment, "reproduce": _reproduce,
                 "analyze": _analyze, "params": _params,
-                "sweep": lambda a: _experiment(a, a.repetitions or 1)}
+                "sweep": lambda a: _experiment(a, 1 if a.repetitions is None else a.repetitions)}
     try:
         return commands[args.command](args)
     except (ParameterError, BlockError, TrajectoryError, ForwardKinematicsError,

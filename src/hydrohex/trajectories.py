@@ -26,6 +26,7 @@ names are also importable from here: :class:`SampledTrajectory`,
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -449,6 +450,10 @@ def profile2_roll_pitch(**kwargs) -> SinusoidalTrajectory:
     return profile2(roll_pitch=True, **kwargs)
 
 
+profile2_roll_pitch.__signature__ = inspect.signature(profile2).replace(parameters=[
+    p for name, p in inspect.signature(profile2).parameters.items() if name != "roll_pitch"])
+
+
 def _blend_time(name: str, distance: float, cruise: float, total_s: float) -> float:
     """LSPB blend time ``t_b = T - D / V``; ValueError unless ``T / 2 <= D / V <= T``."""
     if distance == 0.0:
@@ -548,4 +553,28 @@ def make_trajectory(name: str, **kwargs) -> Trajectory:
     except (KeyError, TypeError):
         valid = ", ".join(sorted(PROFILES))
         raise ValueError(f"unknown trajectory name {name!r}; valid names: {valid}") from None
+    _check_options(name, factory, kwargs)
     return factory(**kwargs)
+
+
+def _check_options(name: str, factory, kwargs: dict) -> None:
+    """Each option a parameter of the factory, of its default's kind (a bool for a switch,
+    a finite number for a number): a text ``"false"`` is not a switch turned off."""
+    params = inspect.signature(factory).parameters
+    for key, value in kwargs.items():
+        p = params.get(key)
+        if p is None or p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
+            valid = ", ".join(k for k, q in params.items()
+                              if q.kind not in (q.VAR_POSITIONAL, q.VAR_KEYWORD))
+            raise ValueError(f"{name}: unknown option {key!r}; valid: {valid}")
+        default = p.default
+        if isinstance(default, bool):
+            ok, kind = isinstance(value, bool), "true or false"
+        elif isinstance(default, int | float) or default is None:
+            ok = (isinstance(value, int | float) and not isinstance(value, bool)
+                  and math.isfinite(value)) or (default is None and value is None)
+            kind = "a finite number"
+        else:
+            continue  # an option of another kind: the factory checks it
+        if not ok:
+            raise ValueError(f"{name}: {key} = {value!r}: must be {kind}")

@@ -110,6 +110,13 @@ def check_settings(settings: dict, where: str = "scenario") -> dict:
             raise ValueError(f"{where}: {key} = {value!r}: must be {SETTINGS[key]}")
     if "trajectory" in settings:
         _check_trajectory_table(settings, where)
+    pair = [k for k in ("supply_drop_at_s", "supply_drop_factor") if k in settings]
+    if len(pair) == 1:
+        other = ({"supply_drop_at_s", "supply_drop_factor"} - set(pair)).pop()
+        raise ValueError(f"{where}: {pair[0]} needs {other} beside it (the supply drops at "
+                         "supply_drop_at_s to supply_drop_factor × its pressure)")
+    if "seed" in settings and not 0 <= settings["seed"] < 2**32:
+        raise ValueError(f"{where}: seed = {settings['seed']!r}: must be 0 … 2³² − 1")
     return settings
 
 

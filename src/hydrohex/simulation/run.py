@@ -107,6 +107,13 @@ class Scenario:
             self.steps_per(name)
         if self.duration_s is not None and not (self.duration_s > 0):
             raise ValueError(f"duration_s = {self.duration_s!r}: must be positive")
+        shortest = max(self.outer_period_s, self.record_period_s)
+        if self.duration_s is not None and self.duration_s < shortest:
+            raise ValueError(f"duration_s = {self.duration_s!r}: shorter than one outer-loop "
+                             f"and record period ({shortest:g} s)")
+        if not (isinstance(self.seed, int | np.integer) and 0 <= self.seed < 2**32):
+            raise ValueError(f"seed = {self.seed!r}: must be an integer 0 … 2³² − 1 (the "
+                             "sensor noise generator's range)")
         for name in ("kp_n_m", "kd_n_s_m"):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ValueError(f"{name} = {getattr(self, name)!r}: must be non-negative")
