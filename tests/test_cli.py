@@ -248,3 +248,24 @@ def test_analyze_indi_agrees_with_is_stable(capsys):
     assert not indi_stability.is_stable(0.502, 2e-4, kp=80.0)
     assert main(["analyze", "indi", "--alpha", "0.502"]) == 0
     assert "unstable (α must exceed 0.5040)" in " ".join(capsys.readouterr().out.split())
+
+
+def test_a_machine_file_without_hydraulics_runs_force_sources_and_names_what_is_missing(
+        tmp_path, capsys):
+    import re
+    from pathlib import Path
+
+    srs = Path(__file__).resolve().parents[1] / "src" / "hydrohex" / "parameters" / "srs.toml"
+    keep, lines = True, []
+    for line in srs.read_text().splitlines():
+        if m := re.match(r"^\[([a-z_]+)", line):
+            keep = m.group(1) not in ("oil", "main_spool", "actuator", "second_order_valve",
+                                      "three_stage_valve", "supply", "line")
+        if keep:
+            lines.append(line)
+    machine = tmp_path / "mechanics_only.toml"
+    machine.write_text("\n".join(lines) + "\n")
+    common = ["run", "--params", str(machine), "--duration", "0.05", "--no-progress"]
+    assert main([*common, "--output", str(tmp_path / "a")]) == 2
+    assert "[oil]: missing section" in capsys.readouterr().err
+    assert main([*common, "--actuator", "force_source", "--output", str(tmp_path / "b")]) == 0

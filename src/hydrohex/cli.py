@@ -270,9 +270,6 @@ def _run(args: argparse.Namespace) -> int:
                   f"{scn.end_s:.1f} s simulated, {legs}; outer loop "
                   f"{' against '.join(outers)} at {1 / scn.outer_period_s:.0f} Hz")
     mech = pack_mechanics(scn.machine)
-    scale = (scn.machine.actuator.piston_area_m2 * (scn.machine.supply.supply_pressure_pa
-                                                    - scn.machine.supply.return_pressure_pa)
-             if hydraulic else None)
     results, walls = {}, {}
     beside = _Beside(settings) if len(scns) > 1 else None
     try:
@@ -283,6 +280,9 @@ def _run(args: argparse.Namespace) -> int:
     finally:
         if beside is not None:
             beside.stop()
+    scale = (scn.machine.actuator.piston_area_m2 * (scn.machine.supply.supply_pressure_pa
+                                                    - scn.machine.supply.return_pressure_pa)
+             if hydraulic else None)  # after the runs: they name a missing section first
     for name, (ds, wall) in zip(outers, runs, strict=True):
         walls[name] = wall
         m = tracking_metrics(ds, mech)

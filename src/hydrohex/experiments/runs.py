@@ -177,8 +177,15 @@ def _sensors(machine: MachineParameters, s: dict) -> MachineParameters:
     if "noise_variance_scale" in s:
         changes["load_pressure_noise_variance"] = (sensors.load_pressure_noise_variance
                                                    * float(s["noise_variance_scale"]))
-    p_s = machine.supply.supply_pressure_pa - machine.supply.return_pressure_pa
-    bias = np.full(6, float(s.get("pressure_bias_fraction", 0.0)) * p_s)
+    needs = [k for k in ("pressure_bias_fraction", "pressure_offsets_random_fraction")
+             if k in s]
+    if needs and (machine.supply is None or machine.actuator is None):
+        raise ValueError(f"{needs[0]}: the machine has no [supply] and [actuator] sections "
+                         "(pressure sensors to bias)")
+    bias = np.zeros(6)
+    if "pressure_bias_fraction" in s:
+        p_s = machine.supply.supply_pressure_pa - machine.supply.return_pressure_pa
+        bias = np.full(6, float(s["pressure_bias_fraction"]) * p_s)
     if "pressure_offsets_random_fraction" in s:
         from hydrohex.mechanics import inverse_dynamics
 
@@ -210,8 +217,10 @@ def build_scenario(settings: dict, machine: MachineParameters | None = None):
     belief = believed_mechanics(truth, mass_scale=float(s.get("mass_belief_scale", 1.0)),
                                 cog_offset_m=(float(s.get("cog_belief_offset_x_m", 0.0)),
                                               0.0, 0.0))
-    hydraulic_belief = HydraulicBelief.from_machine(truth).scaled(
-        flow_nominal_m3_s=float(s.get("flow_belief_scale", 1.0)))
+    hydraulic_belief = None  # a machine without hydraulics drives force sources only
+    if truth.oil is not None or "flow_belief_scale" in s:
+        hydraulic_belief = HydraulicBelief.from_machine(truth).scaled(
+            flow_nominal_m3_s=float(s.get("flow_belief_scale", 1.0)))
     indi = IndiSettings(**_renamed(s, indi_kp_per_s="kp_per_s", indi_filter="filter_pressure",
                                    indi_synchronise="synchronise"))
     supply = (SupplyProfile.step(float(s["supply_drop_at_s"]), float(s["supply_drop_factor"]))
