@@ -214,6 +214,7 @@ def test_a_failed_run_leaves_no_output_folder(tmp_path, capsys):
     (["run", "--duration", "1e-6"], None, r"duration_s = 1e-06: shorter than one outer-loop"),
     (["run", "--scenario", "missing.toml"], None, r"--scenario missing.toml: no such file"),
     (["sweep", "F1", "--workers", "-1"], None, r"--workers -1: must be at least 1"),
+    (["reproduce", "--workers", "0"], None, r"--workers 0: must be at least 1"),
     (["sweep", "F1", "--repetitions", "0"], None, r"--repetitions 0: must be at least 1"),
     (["analyze", "indi", "--alpha", "0"], None, r"--alpha 0.0: must be positive"),
 ])

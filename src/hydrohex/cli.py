@@ -19,6 +19,7 @@ FLAGSHIP = {"profile": "profile2_roll_pitch", "actuator": "hydraulic",
             "inner_controller": "indi", "outer_controller": "indi",
             "compare_with": "feedforward_pd"}
 
+
 def _folder(text: str) -> Path:
     """An ``--output`` folder: not empty (``''`` would be the current folder)."""
     if not text.strip():
@@ -422,6 +423,7 @@ def _reproduce(args: argparse.Namespace) -> int:
 
     from hydrohex.report import reproduce as rp
 
+    _workers(args)
     out = args.output or Path("hydrohex-output") / "reproduce"
     executor, client = _executor(args)
     try:

@@ -547,8 +547,8 @@ def compile_times(record: CompileRecord | None = None) -> list[tuple[str, float]
     Without ``record``: the last :func:`compile_notice` or :func:`record_compiles` block that
     ended in this process (an empty list if there was none). The seconds are each
     function's own compile time, without the functions it compiled inside it (they have
-    their own rows); kernels inlined with ``inline="always"`` are compiled as part of their
-    caller and have no row.
+    their own rows); a leaf (:func:`hydrohex.core.jit.leaf`) has its own row, and LLVM
+    inlines it into its callers afterwards.
     """
     record = record if record is not None else _last_record
     return [] if record is None else record.times()

@@ -130,13 +130,10 @@ def test_the_digest_covers_the_parameter_file(tmp_path):
 
 
 def test_levels_that_share_a_run_id_are_refused_when_the_tasks_are_made():
-    from hydrohex.experiments.definitions import Experiment
-
     e = dataclasses.replace(EXPERIMENTS["S5"], levels={"mass 30 %": {}, "mass 30 %!": {}})
     with pytest.raises(ValueError, match=r"levels 'mass 30 %' and 'mass 30 %!' would be "
                                          r"stored under one run id"):
         tasks_of([e])
-    assert isinstance(e, Experiment)
     # a minus sign is not dropped: −30 % and 30 % are two runs
     assert Task("S5", "mass −30 %", 0, {}).run_id != Task("S5", "mass 30 %", 0, {}).run_id
 

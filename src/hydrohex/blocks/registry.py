@@ -101,8 +101,8 @@ class Valve(_Spec):
     at the nodes into ``xm_nodes`` (n_nodes + 1, 6) and returning False on a non-finite
     state — for a valve whose rates depend on neither time nor the supply pressure and that
     is faster on scalars than through the generic RK4 of the state vector (the
-    second-order valve: 2.7 → 0.x µs per plant step). The block harness checks it against
-    the generic RK4.
+    second-order valve: 2.7 → 0.5 µs per plant step above an ideal valve). The block
+    harness checks it against the generic RK4.
     """
 
     derivatives: Any = None

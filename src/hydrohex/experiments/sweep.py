@@ -147,11 +147,6 @@ def run_task(task: Task, out_dir: str) -> dict:
     return row
 
 
-def done_ids(out_dir: str | Path) -> set[str]:
-    """Run ids whose rows are written in ``out_dir`` (readable or not)."""
-    return {p.stem for p in (Path(out_dir) / "runs").glob("*.parquet")}
-
-
 def _stored(task: Task, runs: Path) -> str:
     """Whether the task's stored result is its own: ``"ok"``, or why not (``"missing"``,
     ``"unreadable"``, ``"stale"``: written for other settings, parameters or code)."""

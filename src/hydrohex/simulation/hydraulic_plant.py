@@ -191,7 +191,7 @@ def _build(names, valve_derivatives, spool_position, valve_advance, inlet_pressu
            line_derivatives, outlet_flow) -> HydraulicKernels:
     @internal
     def valve_rates(x, t, node, ctx, dx):
-        """The six valves as one continuous block for :func:`~hydrohex.core.integrate.rk4`."""
+        """The six valves as one continuous block for :func:`~hydrohex.core.integrate.rk4_for`."""
         h, command = ctx
         p_s = supply_pressure(t, h.supply_times, h.supply_values)
         for i in range(6):

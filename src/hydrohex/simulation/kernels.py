@@ -6,7 +6,7 @@ The engine never asks which blocks it runs: the chosen leg set (force sources or
 legs, :class:`LegSet`), the inner controller and the outer controller (each a
 :class:`ControllerFunctions`) arrive as compiled functions, resolved from their names once
 by :mod:`hydrohex.blocks`; numba compiles the engine for exactly those. The plant takes
-``n_sub`` RK4 sub-steps per plant step (:func:`hydrohex.core.integrate.rk4`; 1 unless a
+``n_sub`` RK4 sub-steps per plant step (:func:`hydrohex.core.integrate.rk4_for`; 1 unless a
 block is stiffer than the plant step; chosen by :mod:`hydrohex.simulation.run`); the leg
 set advances its own inputs (the servo-valves) over the step first.
 

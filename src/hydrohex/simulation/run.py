@@ -282,15 +282,15 @@ def assemble(scn: Scenario) -> Assembly:
     engine = engine_of(scn)
     sk.seed_sensors(int(scn.seed))
     # each controller's functions alone first, on copies (a block that does not compile is
-    # named exactly); then the engine starts both on the measured initial plant; then their
-    # first steps on it must be finite
+    # named exactly, and the engine's call then types); then the engine starts both on the
+    # measured initial plant; then their first steps on it must be finite
     for spec, state, params in ((inner_spec, inner_state, inner_params),
                                 (outer_spec, outer_state, outer_params)):
         _trial(spec, "init", state, params, w, reference[0])
         _trial(spec, "step", state, params, w, reference[0])
-    _checked((inner_spec, outer_spec), "step", engine.run_chunk, x, 0, 0, dt, outer_every,
-             inner_every, reference, outer, outer_state, outer_params, inner, inner_state,
-             inner_params, pl, w, record_every, np.zeros((1, sk.REC_SIZE)), True)
+    engine.run_chunk(x, 0, 0, dt, outer_every, inner_every, reference, outer, outer_state,
+                     outer_params, inner, inner_state, inner_params, pl, w, record_every,
+                     np.zeros((1, sk.REC_SIZE)), True)
     force_ref = _trial(outer_spec, "step", outer_state, outer_params, w, reference[0])
     _finite(outer_spec, force_ref, "force reference")
     command = _trial(inner_spec, "step", inner_state, inner_params, w, reference[0], force_ref)
@@ -320,14 +320,14 @@ def _check_memory(scn: Scenario, n_steps: int, outer_every: int, record_every: i
             "max_memory_gib to go ahead")
 
 
-def _check_substeps(scn: Scenario, what: str, n: int, eigenvalue: float, sources: str,
-                    per_step: int) -> None:
+def _check_substeps(scn: Scenario, what: str, n: int, eigenvalue: float,
+                    sources: str) -> None:
     """Refuse a plant far stiffer than its step (a typo in a parameter, mostly) before it
     runs for hours, unless the scenario raised ``max_substeps``."""
     if n <= scn.max_substeps:
         return
     cost = PLANT_SUBSTEP_S if what == "plant" else VALVE_SUBSTEP_S
-    wall = per_step * cost / scn.plant_period_s
+    wall = n * cost / scn.plant_period_s
     raise ValueError(
         f"the {what} needs {n:,} RK4 sub-steps per {scn.plant_period_s * 1e3:g} ms step (its "
         f"fastest eigenvalue {eigenvalue:.3g} 1/s, set by {sources}; check them for a typo): "
@@ -365,11 +365,9 @@ def _finite(spec, out: np.ndarray, what: str) -> None:
                                 f"{what} (leg {bad[0] + 1}: {out[bad[0]]})")
 
 
-def _checked(specs, role: str, fn, *args):
-    """Call a compiled start-up function; a block that does not compile for its arguments
-    gets a one-line error naming it instead of numba's typing report. ``specs``: the block
-    whose function ``role`` this is, or the blocks an engine call may blame (the one whose
-    function numba names in its report)."""
+def _checked(spec, role: str, fn, *args):
+    """Call a block's compiled function ``role``; a block that does not compile for its
+    arguments gets a one-line error naming it instead of numba's typing report."""
     from numba.core.errors import TypingError
 
     try:
@@ -379,9 +377,7 @@ def _checked(specs, role: str, fn, *args):
 
         if os.environ.get("HYDROHEX_DEBUG"):
             raise
-        text = str(exc)
-        spec, role = _blamed(specs, role, text)
-        lines = [line.strip() for line in text.splitlines() if line.strip()]
+        lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
         useful = [line for line in lines if not line.startswith(("Failed in", "-", "During:",
                                                                  "File", "^", "<"))]
         first = useful[0] if useful else (lines[0] if lines else "typing failed")
@@ -391,18 +387,6 @@ def _checked(specs, role: str, fn, *args):
             f"{spec.kind} {spec.name!r}: its {role} does not fit the protocol "
             f"({', '.join(blocks.SIGNATURES[spec.kind][role])}) with its params and "
             f"state: {first}") from None
-
-
-def _blamed(specs, role: str, text: str):
-    """The block (and its function) a typing report names, of one or several."""
-    if not isinstance(specs, tuple):
-        return specs, role
-    for spec in specs:
-        for name, fn in spec._kernels().items():
-            if f"function {fn.py_func.__name__} at" in text or \
-                    f"{fn.py_func.__qualname__}" in text:
-                return spec, name
-    return specs[0], "step"
 
 
 def advance(asm: Assembly, begin: int, end: int, record: np.ndarray) -> tuple[int, int, int]:
@@ -513,13 +497,12 @@ def initial_plant(scn: Scenario, jt):
     n_sub = scn.plant_substeps or plant.substeps_for(lam_plant, dt)
     if scn.plant_substeps is None:
         _check_substeps(scn, "plant", n_sub, lam_plant, "the chambers and lines: [actuator] "
-                        "leakages and volumes, [oil] bulk modulus, [lines] sound speed", n_sub)
+                        "leakages and volumes, [oil] bulk modulus, [lines] sound speed")
     lam_valve = plant.fastest_valve_eigenvalue(h, scn.valve, p_s0)
     per_node = scn.valve_substeps or plant.substeps_for(lam_valve, dt / (2 * n_sub))
     if scn.valve_substeps is None and h.n_valve:
         _check_substeps(scn, "valve", 2 * n_sub * per_node, lam_valve,
-                        f"the {blocks.block_name('valve', scn.valve)} valve's section",
-                        2 * n_sub * per_node)
+                        f"the {blocks.block_name('valve', scn.valve)} valve's section")
     pl = pl._replace(n_sub=n_sub, valve_per_node=per_node)
     w = sk.make_engine_work(n_state, h.n_valve, n_sub)
     w.valve_x[:] = valve_x
