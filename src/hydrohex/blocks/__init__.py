@@ -1,6 +1,7 @@
 """Blocks: one protocol per kind, one registry per kind, user blocks.
 
-Kinds: ``valve``, ``line``, ``actuator``, ``inner_controller``, ``outer_controller`` (and
+Kinds: ``valve``, ``line``, ``actuator``, ``inner_controller``, ``outer_controller``,
+``supervisor`` (and
 the two variants of the rigid body, ``mechanics``: ``full`` with the legs' inertia or
 ``legless``). A scenario names each block; :func:`resolve` finds its spec. A user block is
 a spec built in the user's own module (e.g. :class:`InnerController` with two
@@ -16,6 +17,7 @@ from hydrohex.blocks.registry import (
     InnerController,
     Line,
     OuterController,
+    Supervisor,
     Valve,
     block_name,
     is_builtin,
@@ -36,12 +38,18 @@ def resolve_mechanics(name: str) -> bool:
 
 def kinds() -> list[str]:
     """Every kind of block, in data-flow order."""
-    return ["valve", "line", "actuator", "inner_controller", "outer_controller"]
+    return ["valve", "line", "actuator", "inner_controller", "outer_controller", "supervisor"]
 
 
-from hydrohex.blocks import actuators, controllers, lines, valves  # noqa: E402, F401 (register)
+from hydrohex.blocks import (  # noqa: E402, F401 (register)
+    actuators,
+    controllers,
+    lines,
+    supervisors,
+    valves,
+)
 
 __all__ = ["MECHANICS", "REGISTRIES", "SIGNATURES", "Actuator", "BlockError",
-           "InnerController", "Line", "OuterController", "Valve", "block_name", "is_builtin",
+           "InnerController", "Line", "OuterController", "Supervisor", "Valve", "block_name", "is_builtin",
            "kinds",
            "names", "register", "resolve", "resolve_mechanics"]

@@ -44,6 +44,8 @@ SIGNATURES: dict[str, dict[str, tuple[str, ...]]] = {
     "outer_controller": {"init": ("state", "measurement", "reference", "params"),
                          "step": ("state", "measurement", "reference", "params", "work",
                                   "out")},
+    "supervisor": {"init": ("state", "measurement", "params"),
+                   "step": ("state", "t", "measurement", "supply", "command", "params")},
 }
 
 #: Functions a block may leave out (``None``).
@@ -206,8 +208,32 @@ class OuterController(_Spec):
     kind = "outer_controller"
 
 
+@dataclass(frozen=True)
+class Supervisor(_Spec):
+    """A safety supervisor at the inner period, under the controllers.
+
+    Compiled: ``init(state, measurement, params)`` and
+    ``step(state, t, measurement, supply, command, params)``: ``measurement`` the inner
+    loop's (after any injected sensor fault), ``supply`` the supply pressure (Pa abs),
+    ``command`` the six valve commands the inner controller gave, which it may overwrite.
+    Python: ``pack(scenario, settings)``, ``make_state(params)``, ``settings`` as for
+    :class:`InnerController`; ``events(state) -> dict | None`` what it did (for the run's
+    health report); ``actuators`` the leg sets it can watch.
+    """
+
+    init: Any = None
+    step: Any = None
+    pack: Callable = None
+    make_state: Callable = None
+    settings: type | None = None
+    events: Callable | None = None
+    actuators: tuple[str, ...] = ("hydraulic", "force_source")
+
+    kind = "supervisor"
+
+
 SPEC_TYPES = {cls.kind: cls for cls in (Valve, Line, Actuator, InnerController,
-                                        OuterController)}
+                                        OuterController, Supervisor)}
 
 
 @dataclass
@@ -234,7 +260,7 @@ def register(spec):
     kind = getattr(spec, "kind", None)
     if kind not in REGISTRIES:
         raise BlockError(f"register: {spec!r} is not a block spec (Valve, Line, Actuator, "
-                         "InnerController, OuterController)")
+                         "InnerController, OuterController, Supervisor)")
     REGISTRIES[kind].add(spec)
     return spec
 

@@ -243,13 +243,15 @@ def _build(names, valve_derivatives, spool_position, valve_advance, inlet_pressu
                 inlet_pressure(x, o + h.n_line, x[c + 1], h.lp))
 
     @internal
-    def leg_derivatives(x, o, q, qd, x_m, p_s, h, dx):
+    def leg_derivatives(x, o, q, qd, x_m, p_s, h, leak_1, leak_2, dx):
         """Continuous block of one hydraulic leg; returns its force on the mechanics (N).
 
         x, dx : plant state and its derivative; this leg's n_leg states start at offset
         ``o``: [line 1 | line 2 | P_1, P_2] (offsets, not slices: no array views in the
         hot loop). q, qd : jack displacement from mid-stroke (m) and velocity (m/s).
-        x_m : main-spool position (m).  p_s : supply pressure (Pa abs).
+        x_m : main-spool position (m).  p_s : supply pressure (Pa abs).  leak_1, leak_2 :
+        laminar leaks of the chambers to the return, m³/(s Pa) (an injected line burst;
+        0 otherwise, which leaves the flows bit for bit as they were).
 
         Implements eq. 3.3–3.6 (valve flows), 3.8 (lines), 3.1–3.2 (chambers).
         """
@@ -262,8 +264,8 @@ def _build(names, valve_derivatives, spool_position, valve_advance, inlet_pressu
         # line 2 carries the flow from the valve towards chamber 2: -Φ_p2
         line_derivatives(x, o, p1, phi1, h.lp, dx)
         line_derivatives(x, o + n, p2, -phi2, h.lp, dx)
-        into_1 = outlet_flow(x, o, phi1, h.lp)
-        out_of_2 = -outlet_flow(x, o + n, -phi2, h.lp)
+        into_1 = outlet_flow(x, o, phi1, h.lp) - leak_1 * (p1 - h.p_t)
+        out_of_2 = -outlet_flow(x, o + n, -phi2, h.lp) + leak_2 * (p2 - h.p_t)
         dp1, dp2 = ha.chamber_derivatives(q, qd, p1, p2, into_1, out_of_2, p_s, h.p_t,
                                           h.act, h.oil)
         dx[c] = dp1
@@ -279,7 +281,8 @@ def _build(names, valve_derivatives, spool_position, valve_advance, inlet_pressu
         for i in range(6):
             force[i] = leg_derivatives(x, leg_offset(i, h.n_leg),
                                        mw.length[i] - h.neutral_length, qd[i],
-                                       xm_nodes[node, i], ps_nodes[node], h, dx)
+                                       xm_nodes[node, i], ps_nodes[node], h,
+                                       plant.chamber_leak[i, 0], plant.chamber_leak[i, 1], dx)
 
     @internal
     def legs_advance(w, t, dt, plant):
@@ -329,7 +332,7 @@ def _build(names, valve_derivatives, spool_position, valve_advance, inlet_pressu
         h, mass, xm_nodes, ps_nodes, force = ctx
         for i in range(6):
             force[i] = leg_derivatives(x, leg_offset(i, h.n_leg), x[i], x[6 + i],
-                                       xm_nodes[node, i], ps_nodes[node], h, dx)
+                                       xm_nodes[node, i], ps_nodes[node], h, 0.0, 0.0, dx)
             dx[i] = x[6 + i]
             dx[6 + i] = force[i] / mass
 

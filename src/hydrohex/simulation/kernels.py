@@ -71,7 +71,28 @@ REC_SIZE = 79
 CNT_CAVITATION = 0  # pressures floored at the vapour pressure (per chamber and step)
 CNT_END_STOP_TICKS = 1  # outer-loop ticks at which the jack was in an end-stop buffer
 CNT_END_STOP_DEPTH = 2  # deepest penetration into a buffer (m)
-CNT_SIZE = 3
+CNT_FIRST_CAVITATION_S = 3  # outer-loop tick time of the first cavitation (s; -1: none)
+CNT_FIRST_END_STOP_S = 4  # outer-loop tick time of the first buffer contact (s; -1: none)
+CNT_IMPACT_VELOCITY = 5  # jack velocity at that contact (m/s, + extends)
+CNT_SIZE = 6
+
+# injected faults (:mod:`hydrohex.simulation.faults`), one row each
+FLT_KIND = 0  # one of the FAULT_* codes
+FLT_SIGNAL = 1  # sensor faults: SIGNAL_*; chamber leak: chamber 0 or 1
+FLT_LEG = 2  # leg index 0..5
+FLT_ON = 3  # active from (s)
+FLT_OFF = 4  # until (s; inf: to the end)
+FLT_VALUE = 5  # drift rate, noise std, valve offset, leak conductance (m³/(s Pa))
+FLT_HELD_INNER = 6  # a stuck sensor's reading (inner-loop units) or a stuck valve's input
+FLT_HELD_OUTER = 7  # a stuck jack-length sensor's reading (outer loop, absolute m)
+FLT_HELD_SET = 8  # 1 once the held values are taken
+FAULT_SIZE = 9
+FAULT_DROPOUT, FAULT_STUCK, FAULT_DRIFT, FAULT_NOISE = 1, 2, 3, 4
+FAULT_VALVE_STUCK, FAULT_VALVE_OFFSET, FAULT_TORQUE_MOTOR = 10, 11, 12
+FAULT_CHAMBER_LEAK = 20
+SIGNAL_PRESSURE, SIGNAL_SPOOL, SIGNAL_LENGTH = 0, 1, 2
+#: where each sensor signal is in the inner loop's measurement (+ leg)
+SIGNAL_COLUMN = (0, 6, 18)
 
 INNER_MEASUREMENT_SIZE = force.MEASUREMENT_SIZE  # P_L (6, Pa), x_m (6, m), q̇ (6, m/s), q (6, m)
 
@@ -135,6 +156,8 @@ class PlantParams(NamedTuple):
     valve_per_node: int  # valve RK4 steps per half plant sub-step
     pressure_limit: float  # a pressure above this means the run diverged (Pa)
     sensors: SensorParams
+    chamber_leak: np.ndarray  # (6, 2) laminar leak of each chamber to the return, m³/(s Pa):
+    #                          a line burst (set by the engine from the injected faults)
 
 
 class EngineWork(NamedTuple):
@@ -165,18 +188,113 @@ class EngineWork(NamedTuple):
     qd_ref: np.ndarray  # (6,) reference jack velocities at the last outer tick
     diag: np.ndarray  # (6,) the inner controller's diagnostic (INDI/NDI: pseudo-control v)
     command_offset: np.ndarray  # (6,) valve-input offsets Δ_v added to the inner command
+    faults: np.ndarray  # (n, FAULT_SIZE) the injected faults (none: 0 rows)
 
 
-def make_engine_work(n_state: int, n_valve: int = 0, n_sub: int = 1) -> EngineWork:
+def make_engine_work(n_state: int, n_valve: int = 0, n_sub: int = 1,
+                     faults: np.ndarray | None = None) -> EngineWork:
     """Allocate the engine's scratch for a plant of ``n_state`` states."""
     z = np.zeros
     nv = 6 * n_valve
+    counters = z((6, CNT_SIZE))
+    counters[:, CNT_FIRST_CAVITATION_S] = -1.0
+    counters[:, CNT_FIRST_END_STOP_S] = -1.0
+    faults = z((0, FAULT_SIZE)) if faults is None else np.ascontiguousarray(faults, float)
     return EngineWork(
         mk.make_work(), mk.make_work(), z(n_state), z(n_state), z(n_state), z(n_state),
         z(n_state), z(motion.MEASUREMENT_SIZE), z(INNER_MEASUREMENT_SIZE), z(6), z(6), z(6),
         z(nv), z(nv), z(nv), z(nv), z(nv), z(nv), z((2 * n_sub + 1, 6)), z(2 * n_sub + 1),
-        z(6), z((6, CNT_SIZE)), z(6), z(6), z(6),
+        z(6), counters, z(6), z(6), z(6), faults,
     )
+
+
+@internal
+def _active(f, k, t):
+    return f[k, FLT_ON] <= t < f[k, FLT_OFF]
+
+
+@internal
+def _faulty(f, k, reading, held, t):
+    """A sensor reading under fault ``k`` of the table ``f``; ``held`` its stuck value."""
+    kind = int(f[k, FLT_KIND])
+    if kind == FAULT_DROPOUT:
+        return 0.0
+    if kind == FAULT_STUCK:
+        return held
+    if kind == FAULT_DRIFT:
+        return reading + f[k, FLT_VALUE] * (t - f[k, FLT_ON])
+    return reading + f[k, FLT_VALUE] * np.random.standard_normal()  # noqa: NPY002
+
+
+@internal
+def _hold(f, k, w):
+    """Take a sensor fault's held readings (both loops') when it first acts."""
+    if f[k, FLT_HELD_SET] == 0.0:
+        i = int(f[k, FLT_LEG])
+        f[k, FLT_HELD_INNER] = w.inner_measurement[SIGNAL_COLUMN[int(f[k, FLT_SIGNAL])] + i]
+        f[k, FLT_HELD_OUTER] = w.measurement[i]
+        f[k, FLT_HELD_SET] = 1.0
+
+
+@internal
+def sensor_faults_inner(w, t, neutral):
+    """The inner loop's sensor readings under the active sensor faults (in place; the
+    jack length there is from ``neutral``, so its dropout reads ``-neutral``)."""
+    f = w.faults
+    for k in range(f.shape[0]):
+        if f[k, FLT_KIND] > FAULT_NOISE or not _active(f, k, t):
+            continue
+        _hold(f, k, w)
+        signal = int(f[k, FLT_SIGNAL])
+        j = SIGNAL_COLUMN[signal] + int(f[k, FLT_LEG])
+        value = _faulty(f, k, w.inner_measurement[j], f[k, FLT_HELD_INNER], t)
+        if f[k, FLT_KIND] == FAULT_DROPOUT and signal == SIGNAL_LENGTH:
+            value = -neutral
+        w.inner_measurement[j] = value
+
+
+@internal
+def sensor_faults_outer(w, t):
+    """The outer loop's jack-length readings under the active length-sensor faults."""
+    f = w.faults
+    for k in range(f.shape[0]):
+        if f[k, FLT_KIND] > FAULT_NOISE or int(f[k, FLT_SIGNAL]) != SIGNAL_LENGTH \
+                or not _active(f, k, t):
+            continue
+        _hold(f, k, w)
+        i = int(f[k, FLT_LEG])
+        w.measurement[i] = _faulty(f, k, w.measurement[i], f[k, FLT_HELD_OUTER], t)
+
+
+@internal
+def valve_faults(w, t):
+    """The valves' inputs under the active valve faults (after the controllers and the
+    supervisor: a jammed valve ignores them all)."""
+    f = w.faults
+    for k in range(f.shape[0]):
+        kind = int(f[k, FLT_KIND])
+        if kind < FAULT_VALVE_STUCK or kind > FAULT_TORQUE_MOTOR or not _active(f, k, t):
+            continue
+        i = int(f[k, FLT_LEG])
+        if kind == FAULT_VALVE_STUCK:
+            if f[k, FLT_HELD_SET] == 0.0:
+                f[k, FLT_HELD_INNER] = w.command[i]
+                f[k, FLT_HELD_SET] = 1.0
+            w.command[i] = f[k, FLT_HELD_INNER]
+        elif kind == FAULT_VALVE_OFFSET:
+            w.command[i] += f[k, FLT_VALUE]
+        else:
+            w.command[i] = 0.0
+
+
+@internal
+def leak_faults(plant, w, t):
+    """The chambers' leak conductances for the plant step from ``t``."""
+    f = w.faults
+    for k in range(f.shape[0]):
+        if int(f[k, FLT_KIND]) == FAULT_CHAMBER_LEAK:
+            plant.chamber_leak[int(f[k, FLT_LEG]), int(f[k, FLT_SIGNAL])] = \
+                f[k, FLT_VALUE] if _active(f, k, t) else 0.0
 
 
 @njit(cache=True)
@@ -295,12 +413,13 @@ def _build(legs: LegSet) -> Engine:
         legs_record(x, plant, w, row, t, REC_P1, REC_P2, REC_XM, REC_SUPPLY)
 
     @internal
-    def check(x, plant, w, full):
-        """Return (status, leg) of the plant after a step.
+    def check(x, plant, w, full, t):
+        """Return (status, leg) of the plant after a step ending at ``t``.
 
         Every step: the state is finite. With ``full`` (every outer-loop tick): pressures
-        in the physical range, jacks inside their physical stroke, and the end-stop
-        contacts counted.
+        in the physical range, jacks inside their physical stroke, the end-stop contacts
+        counted (the first one's time and jack velocity kept) and the first cavitation's
+        time kept.
         """
         total = 0.0
         for j in range(x.shape[0]):
@@ -316,12 +435,19 @@ def _build(legs: LegSet) -> Engine:
         if leg >= 0:
             return STATUS_PRESSURE, leg
         mw = w.mech
+        c = w.counters
         mk.leg_geometry(x[0:6], plant.mech, mw.rot, mw.q, mw.l, mw.length)
         for i in range(6):
+            if c[i, CNT_CAVITATION] > 0.0 and c[i, CNT_FIRST_CAVITATION_S] < 0.0:
+                c[i, CNT_FIRST_CAVITATION_S] = t
             if mw.length[i] < plant.jack_length_min_m or mw.length[i] > plant.jack_length_max_m:
                 return STATUS_STROKE, i
             depth = legs_end_stop_depth(i, mw.length[i], plant)
             if depth > 0.0:
+                if c[i, CNT_FIRST_END_STOP_S] < 0.0:
+                    body.jack_motion(x, plant.mech, mw, w.qd)
+                    c[i, CNT_FIRST_END_STOP_S] = t
+                    c[i, CNT_IMPACT_VELOCITY] = w.qd[i]
                 w.counters[i, CNT_END_STOP_TICKS] += 1
                 w.counters[i, CNT_END_STOP_DEPTH] = max(w.counters[i, CNT_END_STOP_DEPTH],
                                                         depth)
@@ -332,13 +458,14 @@ def _build(legs: LegSet) -> Engine:
         """One plant step from ``t`` under the held command ``w.command``: the leg set's
         inputs, the RK4 sub-steps, the checks (``full_check`` at outer-loop ticks).
         Returns ``(status, leg)``."""
+        leak_faults(plant, w, t)
         if not legs_advance(w, t, dt, plant):
             nv = w.valve_x.shape[0] // 6
             for m in range(w.valve_x.shape[0]):
                 if not np.isfinite(w.valve_x[m]):
                     return STATUS_VALVE, m // nv
         rk4_step(x, w.command, plant, w, t, dt)
-        return check(x, plant, w, full_check)
+        return check(x, plant, w, full_check, t + dt)
 
     @kernel
     def steps(x, step_begin, n_steps, dt, outer_every, plant, w):
@@ -353,10 +480,15 @@ def _build(legs: LegSet) -> Engine:
     @kernel
     def run_chunk(x, step_begin, step_end, dt, outer_every, inner_every, reference,
                   outer, outer_state, outer_params, inner, inner_state, inner_params,
-                  plant, w, record_every, record, start):
+                  supervisor, supervisor_state, supervisor_params, plant, w, record_every,
+                  record, start):
         """Advance the closed loop from plant step ``step_begin`` to ``step_end``.
 
-        ``outer`` and ``inner`` are the controllers' :class:`ControllerFunctions`.
+        ``outer`` and ``inner`` are the controllers' :class:`ControllerFunctions`,
+        ``supervisor`` the supervisor's (it watches every inner tick's measurement and the
+        supply pressure and may take the valve commands over). The injected faults
+        (``w.faults``) act on the sensors' readings as they are sampled, on the valves'
+        inputs after the supervisor, and on the chambers (leaks) at every plant step.
         ``reference[k]`` is the outer controller's reference at its k-th tick. A record
         row is written before the step whose index is a multiple of ``record_every``.
         Returns ``(status, step, leg)``: the step where it stopped and the leg involved
@@ -376,14 +508,19 @@ def _build(legs: LegSet) -> Engine:
             inner.init(inner_state, w.inner_measurement, w.force_ref, inner_params)
             measure(x, plant, w)
             outer.init(outer_state, w.measurement, reference[0], outer_params)
+            supervisor.init(supervisor_state, w.inner_measurement, supervisor_params)
             return STATUS_OK, step_begin, -1
+        neutral = 0.5 * (plant.jack_length_min_m + plant.jack_length_max_m)
+        n_ps = w.ps_nodes.shape[0]
         for n in range(step_begin, step_end):
             t = n * dt
             inner_tick = n % inner_every == 0
             if inner_tick:
                 legs_measure_inner(x, plant, w)  # first: the outer loop reads the same P_L
+                sensor_faults_inner(w, t, neutral)
             if n % outer_every == 0:
                 measure(x, plant, w)
+                sensor_faults_outer(w, t)
                 outer.step(outer_state, w.measurement, reference[n // outer_every],
                            outer_params, w.ctrl, w.force_ref)
                 for i in range(6):
@@ -397,6 +534,10 @@ def _build(legs: LegSet) -> Engine:
                     w.command[i] += w.command_offset[i]
                     if not np.isfinite(w.command[i]):
                         return STATUS_COMMAND, n, i
+                # P_s(t): the last node of the previous step's valve integration
+                supervisor.step(supervisor_state, t, w.inner_measurement, w.ps_nodes[n_ps - 1],
+                                w.command, supervisor_params)
+                valve_faults(w, t)
             if n % record_every == 0:
                 record_row(x, plant, w, record[n // record_every], t)
             status, leg = plant_step(x, t, dt, plant, w, (n + 1) % outer_every == 0)

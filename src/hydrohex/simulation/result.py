@@ -49,16 +49,25 @@ def _hydraulic_vars(r: np.ndarray, counters: np.ndarray, outer_period_s: float) 
                               "loop's rate)"),
         "end_stop_depth": _var(("leg",), counters[:, sk.CNT_END_STOP_DEPTH], "m",
                                "deepest penetration into an end-stop buffer"),
+        "cavitation_first": _var(("leg",), counters[:, sk.CNT_FIRST_CAVITATION_S], "s",
+                                 "time of the first cavitation (outer-loop tick; -1: none)"),
+        "end_stop_first_contact": _var(("leg",), counters[:, sk.CNT_FIRST_END_STOP_S], "s",
+                                       "time of the first end-stop buffer contact (outer-loop "
+                                       "tick; -1: none)"),
+        "end_stop_impact_velocity": _var(("leg",), counters[:, sk.CNT_IMPACT_VELOCITY],
+                                         "m/s", "jack velocity at the first buffer contact"),
     }
 
 
 def build_dataset(scn, times: np.ndarray, record: np.ndarray, ref_mech,
-                  counters: np.ndarray | None = None, substeps: dict | None = None
-                  ) -> xr.Dataset:
+                  counters: np.ndarray | None = None, substeps: dict | None = None,
+                  trip: dict | None = None) -> xr.Dataset:
     """Label the engine's record rows (and the reference at the same times).
 
     ``counters`` (6, CNT_SIZE) are the run's cavitation and end-stop counts; ``substeps``
-    the sub-step choice, stored in the attributes.
+    the sub-step choice, stored in the attributes; ``trip`` the supervisor's event. The
+    run's health (:mod:`hydrohex.analysis.health`) is assessed and stored in the
+    attributes.
     """
     pose, rate, acc = scn.trajectory.evaluate(times)
     ref = joint_trajectory(times, pose, rate, acc, ref_mech)
@@ -81,8 +90,10 @@ def build_dataset(scn, times: np.ndarray, record: np.ndarray, ref_mech,
                       "leg force acting on the mechanics"),
     }
     if scn.block("actuator").hydraulic:
-        data.update(_hydraulic_vars(r, np.zeros((6, sk.CNT_SIZE)) if counters is None
-                                    else counters, scn.outer_period_s))
+        if counters is None:
+            counters = np.zeros((6, sk.CNT_SIZE))
+            counters[:, [sk.CNT_FIRST_CAVITATION_S, sk.CNT_FIRST_END_STOP_S]] = -1.0
+        data.update(_hydraulic_vars(r, counters, scn.outer_period_s))
     coords = {
         "time": ("time", times, {"units": "s"}),
         "leg": ("leg", LEGS),
@@ -104,7 +115,18 @@ def build_dataset(scn, times: np.ndarray, record: np.ndarray, ref_mech,
     attrs["end_s"] = scn.end_s
     attrs.update(substeps or {})
     attrs["belief_differs_from_plant"] = int(scn.belief != scn.machine)
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    attrs["faults"] = "; ".join(f.describe() for f in scn.faults)
+    ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    from hydrohex.analysis import health
+
+    scale, p_t = 0.0, None
+    if scn.block("actuator").hydraulic:
+        sup = scn.machine.supply
+        scale = scn.machine.actuator.piston_area_m2 * (sup.supply_pressure_pa
+                                                       - sup.return_pressure_pa)
+        p_t = sup.return_pressure_pa
+    health.store(ds, *health.assess(ds, scale, trip, p_t))
+    return ds
 
 
 def tracking_metrics(ds: xr.Dataset, mech, start_s: float = 0.0) -> pd.Series:

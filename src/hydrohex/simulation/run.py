@@ -19,6 +19,7 @@ from hydrohex.mechanics import check_trajectory, inverse_dynamics, joint_traject
 from hydrohex.parameters import MachineParameters, load_parameters, pack_mechanics
 from hydrohex.simulation import kernels as sk
 from hydrohex.simulation import plant
+from hydrohex.simulation.faults import Fault, pack_faults, supply_profile
 from hydrohex.simulation.plant import SupplyProfile
 
 if TYPE_CHECKING:
@@ -44,7 +45,9 @@ class Scenario:
     ``computed_torque``. ``controller_mechanics`` defaults to the legless model for the
     INDI outer loop (thesis §5.3.3) and to the full one otherwise. ``valve_offsets`` are the
     controllers' valve-input offsets Δ_v (normalised command), set by
-    :func:`hydrohex.simulation.calibrate_valve_offsets`.
+    :func:`hydrohex.simulation.calibrate_valve_offsets`. ``supervisor`` names the safety
+    layer under the controllers (``none`` or ``safety``, :mod:`hydrohex.control.supervisor`);
+    ``faults`` are injected faults (:class:`hydrohex.simulation.faults.Fault`).
     """
 
     machine: MachineParameters = field(default_factory=load_parameters)
@@ -80,6 +83,8 @@ class Scenario:
     max_memory_gib: float = 8.0
     seed: int = 0
     block_settings: dict = field(default_factory=dict)
+    supervisor: str = "none"
+    faults: tuple = ()
 
     def __post_init__(self) -> None:
         if self.belief is None:
@@ -143,6 +148,19 @@ class Scenario:
             raise ValueError(f"line_modes = {self.line_modes!r}: must be an integer 1..20")
         if not (math.isfinite(self.pressure_gain) and self.pressure_gain > 0):
             raise ValueError(f"pressure_gain = {self.pressure_gain!r}: must be positive")
+        supervisor = blocks.resolve("supervisor", self.supervisor)
+        if actuator.name not in supervisor.actuators:
+            raise ValueError(f"supervisor = {supervisor.name!r} watches "
+                             f"{', '.join(supervisor.actuators)} legs, not {actuator.name!r}")
+        faults = tuple(Fault.from_table(f, f"faults[{k}]") if isinstance(f, dict) else f
+                       for k, f in enumerate(self.faults))
+        for k, f in enumerate(faults):
+            if not isinstance(f, Fault):
+                raise ValueError(f"faults[{k}] = {f!r}: must be a Fault or a table")
+            if f.hydraulic_only and not actuator.hydraulic:
+                raise ValueError(f"faults[{k}]: {f.describe()}: needs hydraulic legs, not "
+                                 f"{actuator.name!r}")
+        object.__setattr__(self, "faults", faults)
 
     def block(self, kind: str):
         """The spec of this scenario's block of ``kind``."""
@@ -191,8 +209,10 @@ def pack_plant(scn: Scenario, n_sub: int = 1, valve_per_node: int = 1) -> sk.Pla
     stroke = scn.machine.stroke
     actuator = scn.block("actuator")
     if actuator.hydraulic:
-        hyd = plant.pack_hydraulics(scn.machine, scn.valve, scn.line, scn.line_modes,
-                                    scn.supply)
+        sup = scn.machine.supply
+        supply = supply_profile(scn.faults, scn.supply, sup.supply_pressure_pa,
+                                sup.return_pressure_pa)
+        hyd = plant.pack_hydraulics(scn.machine, scn.valve, scn.line, scn.line_modes, supply)
         n_leg, limit = hyd.n_leg, 10.0 * max(hyd.supply_values)
     else:
         hyd, n_leg, limit = (), 0, math.inf
@@ -207,6 +227,7 @@ def pack_plant(scn: Scenario, n_sub: int = 1, valve_per_node: int = 1) -> sk.Pla
         valve_per_node=valve_per_node,
         pressure_limit=limit,
         sensors=plant.pack_sensors(scn.machine),
+        chamber_leak=np.zeros((6, 2)),
     )
 
 
@@ -242,6 +263,9 @@ class Assembly:
     outer: sk.ControllerFunctions
     outer_params: object
     outer_state: object
+    supervisor: sk.ControllerFunctions
+    supervisor_params: object
+    supervisor_state: object
     n_steps: int
     outer_every: int
     inner_every: int
@@ -277,6 +301,10 @@ def assemble(scn: Scenario) -> Assembly:
     inner_state = inner_spec.make_state(inner_params)
     inner = sk.ControllerFunctions(inner_spec.init, inner_spec.step)
     outer = sk.ControllerFunctions(outer_spec.init, outer_spec.step)
+    sup_spec = scn.block("supervisor")
+    sup_params = sup_spec.pack(scn, scn.settings_of(sup_spec))
+    sup_state = sup_spec.make_state(sup_params)
+    supervisor = sk.ControllerFunctions(sup_spec.init, sup_spec.step)
     if pl.n_actuator_states:
         w.command_offset[:] = scn.valve_offsets
     engine = engine_of(scn)
@@ -288,16 +316,18 @@ def assemble(scn: Scenario) -> Assembly:
                                 (outer_spec, outer_state, outer_params)):
         _trial(spec, "init", state, params, w, reference[0])
         _trial(spec, "step", state, params, w, reference[0])
+    _trial(sup_spec, "init", sup_state, sup_params, w, reference[0])
+    _trial(sup_spec, "step", sup_state, sup_params, w, reference[0])
     engine.run_chunk(x, 0, 0, dt, outer_every, inner_every, reference, outer, outer_state,
-                     outer_params, inner, inner_state, inner_params, pl, w, record_every,
-                     np.zeros((1, sk.REC_SIZE)), True)
+                     outer_params, inner, inner_state, inner_params, supervisor, sup_state,
+                     sup_params, pl, w, record_every, np.zeros((1, sk.REC_SIZE)), True)
     force_ref = _trial(outer_spec, "step", outer_state, outer_params, w, reference[0])
     _finite(outer_spec, force_ref, "force reference")
     command = _trial(inner_spec, "step", inner_state, inner_params, w, reference[0], force_ref)
     _finite(inner_spec, command, "valve command" if pl.n_actuator_states else "force")
     return Assembly(scn, engine, pl, x, w, substeps, jt, reference, ref_mech, inner,
-                    inner_params, inner_state, outer, outer_params, outer_state, n_steps,
-                    outer_every, inner_every, record_every)
+                    inner_params, inner_state, outer, outer_params, outer_state, supervisor,
+                    sup_params, sup_state, n_steps, outer_every, inner_every, record_every)
 
 
 #: Wall time per plant RK4 sub-step and per valve RK4 step of the standard hydraulic plant
@@ -335,6 +365,25 @@ def _check_substeps(scn: Scenario, what: str, n: int, eigenvalue: float,
         f"{what}_substeps) to run it anyway")
 
 
+def _check_leaks(scn: Scenario, h: float) -> None:
+    """Refuse a line burst the plant's sub-step cannot integrate: the chamber's pressure
+    then falls with the eigenvalue β g / V (g the leak's conductance, V the chamber's
+    smallest volume, its dead volume); RK4 is stable for |λ| h < 2.78."""
+    act, beta = scn.machine.actuator, scn.machine.oil.bulk_modulus_pa if scn.machine.oil \
+        else None
+    for k, f in enumerate(scn.faults):
+        if f.kind != "line_burst":
+            continue
+        volume = act.dead_volume_1_m3 if f.chamber == 1 else act.dead_volume_2_m3
+        lam = beta * f.value / volume
+        if lam * h > 2.0:
+            need = math.ceil(lam * scn.plant_period_s / 2.0)
+            raise ValueError(
+                f"faults[{k}]: line_burst value = {f.value:g} m³/(s Pa) makes chamber "
+                f"{f.chamber} {lam:.3g} 1/s stiff, beyond the plant's sub-step of {h:g} s: "
+                f"give a smaller leak or plant_substeps ≥ {need}")
+
+
 def engine_of(scn: Scenario) -> sk.Engine:
     """The compiled engine for the scenario's leg set (and its valve and line)."""
     return sk.engine_for(scn.block("actuator").leg_set(scn.block("valve"), scn.block("line")))
@@ -345,7 +394,10 @@ def _trial(spec, role: str, state, params, w, reference, force_ref=None) -> np.n
     last measurement (nothing of the run changes); the step's output."""
     out = np.zeros(6)
     state = copy.deepcopy(state)
-    if spec.kind == "inner_controller":
+    if spec.kind == "supervisor":
+        args = ((state, w.inner_measurement.copy(), params) if role == "init" else
+                (state, 0.0, w.inner_measurement.copy(), float(w.ps_nodes[-1]), out, params))
+    elif spec.kind == "inner_controller":
         force_ref = np.zeros(6) if force_ref is None else force_ref
         args = ((state, w.inner_measurement.copy(), force_ref, params) if role == "init" else
                 (state, w.inner_measurement.copy(), force_ref, reference[24:30].copy(),
@@ -394,6 +446,7 @@ def advance(asm: Assembly, begin: int, end: int, record: np.ndarray) -> tuple[in
     return asm.engine.run_chunk(asm.x, begin, end, asm.scenario.plant_period_s, asm.outer_every,
                         asm.inner_every, asm.reference, asm.outer, asm.outer_state,
                         asm.outer_params, asm.inner, asm.inner_state, asm.inner_params,
+                        asm.supervisor, asm.supervisor_state, asm.supervisor_params,
                         asm.plant, asm.work, asm.record_every, record, False)
 
 
@@ -465,8 +518,10 @@ def simulate(scn: Scenario | None = None, progress: bool = False) -> xr.Dataset:
     from hydrohex.simulation.result import build_dataset  # xarray only once the run is done
 
     times = np.arange(record.shape[0]) * asm.record_every * dt
+    events = scn.block("supervisor").events
+    trip = events(asm.supervisor_state) if events else None
     return build_dataset(scn, times, record, asm.reference_mech, asm.work.counters,
-                         asm.substeps)
+                         asm.substeps, trip)
 
 
 def initial_plant(scn: Scenario, jt):
@@ -485,7 +540,7 @@ def initial_plant(scn: Scenario, jt):
     forces = inverse_dynamics(jt.pose[0], jt.velocity[0], jt.acceleration[0], pl.mech,
                               legs=pl.with_legs)
     if not pl.n_actuator_states:
-        w = sk.make_engine_work(n_state)
+        w = sk.make_engine_work(n_state, faults=pack_faults(scn.faults))
         w.command[:] = forces  # the force sources start applying the equilibrium forces
         return pl, x, w, substeps
     h = pl.hyd
@@ -504,7 +559,9 @@ def initial_plant(scn: Scenario, jt):
         _check_substeps(scn, "valve", 2 * n_sub * per_node, lam_valve,
                         f"the {blocks.block_name('valve', scn.valve)} valve's section")
     pl = pl._replace(n_sub=n_sub, valve_per_node=per_node)
-    w = sk.make_engine_work(n_state, h.n_valve, n_sub)
+    _check_leaks(scn, dt / n_sub)
+    w = sk.make_engine_work(n_state, h.n_valve, n_sub, pack_faults(scn.faults))
+    w.ps_nodes[:] = p_s0  # the supply the supervisor reads before the first step
     w.valve_x[:] = valve_x
     spool_position = scn.block("valve").spool_position
     for i in range(6):
