@@ -58,6 +58,13 @@ def _sweep_options(p: argparse.ArgumentParser) -> None:
                    help="run on a dask.distributed cluster instead of local processes")
     p.add_argument("--resume", action="store_true", help="skip the runs already written")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    _strict_option(p)
+
+
+def _strict_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--strict", action="store_true",
+                   help="a health warning (end stop, cavitation, supply below return, valve "
+                        "saturation, oscillation, supervisor trip) is an error: exit 2")
 
 
 def _build_parser() -> argparse.ArgumentParser:
@@ -81,7 +88,8 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--params", default=None, metavar="TOML",
                      help="parameter set: 'srs' or a path to a TOML file")
     for kind, short in (("actuator", None), ("valve", None), ("line", None),
-                        ("inner_controller", "--inner"), ("outer_controller", "--outer")):
+                        ("inner_controller", "--inner"), ("outer_controller", "--outer"),
+                        ("supervisor", None)):
         flags = [f"--{kind.replace('_', '-')}"] + ([short] if short else [])
         run.add_argument(*flags, dest=kind, default=None, metavar="NAME",
                          help=f"{' | '.join(blocks.names(kind))}, or a user's block "
@@ -92,6 +100,7 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--output", type=_folder, default=None, metavar="DIR",
                      help="output folder (default: hydrohex-output/<profile>)")
     run.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    _strict_option(run)
 
     exp = _sub(sub, "experiment", "run one experiment of the thesis and judge its findings")
     exp.add_argument("key", help="M1 … M3, F1 … F9, O1 … O5, S4, S5")
@@ -143,7 +152,7 @@ def _settings(args: argparse.Namespace) -> dict:
              "actuator": args.actuator, "valve": args.valve, "line": args.line,
              "inner_controller": args.inner_controller,
              "outer_controller": args.outer_controller, "compare_with": args.compare_with,
-             "seed": args.seed}
+             "supervisor": args.supervisor, "seed": args.seed}
     settings.update({k: v for k, v in given.items() if v is not None})
     if settings.get("actuator") == "force_source" and args.inner_controller is None:
         settings["inner_controller"] = "passthrough"
@@ -314,6 +323,7 @@ def _run(args: argparse.Namespace) -> int:
             f"plant {ds.attrs['plant_substeps']}, valve {ds.attrs['valve_substeps']}"
             for _ in outers))
     console.print(table)
+    warned = _health_warnings(console, {n: results[n][0] for n in outers})
     console.print("wall time " + ", ".join(
         f"{n} {walls[n]:.2f} s ({scn.end_s / walls[n]:.1f}x real time)" for n in outers)
         + " (compilation included)")
@@ -325,6 +335,42 @@ def _run(args: argparse.Namespace) -> int:
     _publish(out, files, old=("run*.nc", "tracking_errors.png", "metrics.csv"))
     console.print(f"wrote {out / 'run.nc'}, {out / 'tracking_errors.png'} and "
                   f"{out / 'metrics.csv'} (output folder: {out})")
+    return _strict(args, warned)
+
+
+def _health_warnings(console, results: dict) -> int:
+    """Print each run's health warnings (:mod:`hydrohex.analysis.health`); their number."""
+    from hydrohex.analysis import health
+
+    count = 0
+    for name, ds in results.items():
+        for text in health.of(ds)[1]:
+            console.print(f"[bold yellow]warning[/] ({name}): {text}", highlight=False)
+            count += 1
+    return count
+
+
+def _row_warnings(console, rows) -> int:
+    """Print the health warnings of a sweep's rows, by level; their number."""
+    if "health_warning_text" not in rows:
+        return 0
+    count = 0
+    for _, row in rows.sort_values(["experiment", "level", "repetition"]).iterrows():
+        text = row.health_warning_text
+        if not isinstance(text, str) or not text:
+            continue
+        for line in text.split("\n"):
+            console.print(f"[bold yellow]warning[/] ({row.experiment} {row.level}, repetition "
+                          f"{row.repetition}): {line}", highlight=False)
+            count += 1
+    return count
+
+
+def _strict(args: argparse.Namespace, warned: int) -> int:
+    if warned and args.strict:
+        print(f"hydrohex: error: --strict: {warned} health warning(s) (above); the results "
+              "are written for inspection", file=sys.stderr)
+        return 2
     return 0
 
 
@@ -414,13 +460,15 @@ def _experiment(args: argparse.Namespace, repetitions: int | None = None) -> int
         console.print(f"  thesis: {v['thesis']}\n    ours: {v['ours']} — {v['criterion']}: "
                       f"[bold]{rp.verdict_text(v['holds'])}[/]")
     fig = rp.figure(e, out)
+    warned = _row_warnings(console, rows)
     console.print(f"wrote {out / 'metrics.parquet'}" + (f" and {fig}" if fig else ""))
-    return 0
+    return _strict(args, warned)
 
 
 def _reproduce(args: argparse.Namespace) -> int:
     from rich.console import Console
 
+    from hydrohex.experiments import read_table
     from hydrohex.report import reproduce as rp
 
     _workers(args)
@@ -433,10 +481,13 @@ def _reproduce(args: argparse.Namespace) -> int:
         if client is not None:
             client.close()
     counts = rp.summary_counts(summary)
+    warned = sum(len(rp.health_warnings(rows, e)) for rows in [read_table(out)]
+                 for e in rp.EXPERIMENTS.values())
     Console().print(f"{counts['yes']} of {len(summary)} findings reproduced, {counts['no']} "
-                    f"not, {counts['not measured']} not measured; wrote {out / 'report.html'} "
-                    f"and {out / 'report.md'}")
-    return 0
+                    f"not, {counts['not measured']} not measured; {warned} run-health "
+                    f"warning(s), listed in the report; wrote {out / 'report.html'} and "
+                    f"{out / 'report.md'}")
+    return _strict(args, warned)
 
 
 # ---------------------------------------------------------------------------- analysis

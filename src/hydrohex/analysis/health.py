@@ -65,10 +65,15 @@ def _oscillation(t: np.ndarray, error: np.ndarray, reference: np.ndarray) -> dic
     amp_e = np.abs(np.fft.rfft(e * window, axis=0)) * 2 / window.sum()
     amp_r = np.abs(np.fft.rfft(r * window, axis=0)) * 2 / window.sum()
     band = freqs >= OSCILLATION_MIN_HZ
-    own = np.where(amp_e > 2 * amp_r, amp_e, 0.0)[band]
+    # a line: a local maximum of the error's spectrum (not the slope of a slow error's
+    # spectrum at the band's lower edge) that the reference does not have
+    peak = np.zeros_like(amp_e, dtype=bool)
+    peak[1:-1] = (amp_e[1:-1] > amp_e[:-2]) & (amp_e[1:-1] >= amp_e[2:])
+    peak[-1] = amp_e[-1] > amp_e[-2]  # at the Nyquist frequency: a sample-rate cycle
+    own = np.where(peak & (amp_e > 2 * amp_r) & band[:, None], amp_e, 0.0)
     k, leg = np.unravel_index(np.argmax(own), own.shape)
     if own[k, leg] > 0:
-        out["oscillation_hz"] = float(freqs[band][k])
+        out["oscillation_hz"] = float(freqs[k])
         out["oscillation_amplitude"] = float(own[k, leg])
     # growth of the band's RMS over the window (first vs last quarter, by FFT masking)
     spectrum = np.fft.rfft(e, axis=0)
@@ -91,7 +96,7 @@ def assess(ds, force_scale_n: float, trip: dict | None = None,
     """
     nan = math.nan
     cols: dict = dict.fromkeys(COLUMNS, nan)
-    cols["health_warnings"] = 0
+    cols.update(health_warnings=0, supervisor_reason="")
     warnings: list[str] = []
     legs = "leg" in ds.dims
     if "end_stop_first_contact" in ds:

@@ -29,6 +29,10 @@ reason                condition (per leg; the thresholds are :class:`SafetySetti
 6 instability         the valve command at saturation for more than half of an
                       exponential window of ``saturation_window_s`` (a valve-saturated limit
                       cycle or a runaway)
+7 valve fault         the measured spool off the previous tick's (saturated) command by more
+                      than ``valve_mismatch_fraction`` of its stroke for more than half of a
+                      window of ``valve_window_s`` (a healthy valve follows within a few ms:
+                      a jammed valve or a failed torque motor)
 ====================  ===============================================================
 
 **Settling** after the trip: per leg a target moves from the measured length and velocity
@@ -38,7 +42,10 @@ to ``settled_length_m`` with the time-optimal profile under the acceleration bou
 feedforward ``A_p / Φ_n`` × ṡ plus ``position_gain`` × (target − length), saturated. A leg
 whose length sensor tripped the supervisor is dead-reckoned from its last good reading and
 its measured velocity. With the supply lost, the legs come down under the platform's
-weight through the valve's return edges, at the speed the same law allows.
+weight through the valve's return edges, at the speed the same law allows, and the
+command is never positive (that would open the loaded chamber 1 to the dead supply line
+and drop the leg): once there, the legs hold by their closed valves and creep down only
+with the bearings' leakage.
 
 The state (a flat array, :data:`STATE_SIZE`) records the trip: time, reason, leg, signal
 and the value that tripped it (:func:`trip_of` reads it).
@@ -55,17 +62,19 @@ import numpy as np
 from hydrohex.core.jit import kernel, leaf
 
 REASONS = {1: "supply loss", 2: "sensor out of range", 3: "implausible sensor rate",
-           4: "stuck sensor", 5: "end-stop approach", 6: "instability (valve saturated)"}
+           4: "stuck sensor", 5: "end-stop approach", 6: "instability (valve saturated)",
+           7: "valve not following its command"}
 SIGNALS = {0: "load pressure", 1: "spool position", 2: "jack length", -1: ""}
 
 # state layout
 S_TRIPPED, S_TRIP_T, S_REASON, S_LEG, S_SIGNAL, S_VALUE, S_SUPPLY_LOW, S_STARTED = range(8)
 S_DEAD_LEG = 8  # the leg whose length sensor failed (-1: none)
+S_BAD_PRESSURE_LEG = 9  # the leg whose pressure sensor failed (-1: none)
 _PER_LEG = ("prev_pl", "pl_same", "xm_min", "xm_max", "prev_q", "q_same", "saturation",
-            "target", "target_v", "v_max", "q_est")
+            "target", "target_v", "v_max", "q_est", "pl_slow", "prev_u", "mismatch")
 (PREV_PL, PL_SAME, XM_MIN, XM_MAX, PREV_Q, Q_SAME, SAT, TARGET, TARGET_V, V_MAX,
- Q_EST) = (9 + 6 * k for k in range(len(_PER_LEG)))
-STATE_SIZE = 9 + 6 * len(_PER_LEG)
+ Q_EST, PL_SLOW, PREV_U, MISMATCH) = (10 + 6 * k for k in range(len(_PER_LEG)))
+STATE_SIZE = 10 + 6 * len(_PER_LEG)
 
 
 @dataclass(frozen=True)
@@ -75,9 +84,13 @@ class SafetySettings:
     Defaults: trip at 50 % supply for 2 ms; 20 ms stuck windows; a 50 ms saturation
     window; settle to 20 mm above the lower stroke limit (the SRS limiter's margin,
     ``srs_facts.md``) at 0.1 m/s and 1 m/s² (a tenth of the limiter's jack velocity and
-    acceleration limits: a gentle, slow settling), position gain 20 1/m (a 10 rad/s
-    position loop with the SRS's 0.5 m/s per unit command, well inside the hydraulic
-    resonance).
+    acceleration limits: a gentle, slow settling); position gain 5 1/m (with the SRS's
+    1 m/s per unit command a 5 rad/s position loop: 10 and 20 1/m set the lightly damped
+    oil spring of the legs into a 10–12 Hz oscillation of ±40 kN without pressure
+    feedback) and dynamic pressure feedback 0.5 (command per P_s of P_L above its 50 ms
+    low-pass), which damps the oil spring: measured in
+    ``tests/simulation/test_supervisor.py``, a dropped-out leg sensor settles with leg-force
+    fluctuations of ~40 N at 5 1/m (~250 N at 10 1/m, 40 kN without the feedback).
     """
 
     supply_trip_fraction: float = 0.5
@@ -92,7 +105,11 @@ class SafetySettings:
     settle_margin_m: float = 0.02
     settle_velocity_m_s: float = 0.1
     settle_acceleration_m_s2: float = 1.0
-    position_gain_per_m: float = 20.0
+    position_gain_per_m: float = 5.0
+    pressure_damping: float = 0.5
+    pressure_washout_s: float = 0.05
+    valve_mismatch_fraction: float = 0.2
+    valve_window_s: float = 0.02
 
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():
@@ -129,6 +146,11 @@ class SafetyParams(NamedTuple):
     settle_acceleration_m_s2: float
     position_gain_per_m: float
     velocity_gain_s_per_m: float
+    pressure_damping_per_pa: float
+    washout_ticks: float
+    spool_stroke_m: float
+    valve_mismatch: float
+    valve_ticks: float
 
 
 def pack_safety(scn, settings: SafetySettings) -> SafetyParams:
@@ -158,12 +180,17 @@ def pack_safety(scn, settings: SafetySettings) -> SafetyParams:
         settle_velocity_m_s=settings.settle_velocity_m_s,
         settle_acceleration_m_s2=settings.settle_acceleration_m_s2,
         position_gain_per_m=settings.position_gain_per_m,
-        velocity_gain_s_per_m=h.piston_area_m2 / flow)
+        velocity_gain_s_per_m=h.piston_area_m2 / flow,
+        pressure_damping_per_pa=settings.pressure_damping / p_s,
+        washout_ticks=settings.pressure_washout_s / scn.inner_period_s,
+        spool_stroke_m=x_max, valve_mismatch=settings.valve_mismatch_fraction,
+        valve_ticks=settings.valve_window_s / scn.inner_period_s)
 
 
 def make_state(params) -> np.ndarray:
     s = np.zeros(STATE_SIZE)
     s[S_DEAD_LEG] = -1.0
+    s[S_BAD_PRESSURE_LEG] = -1.0
     s[S_LEG] = -1.0
     s[S_SIGNAL] = -1.0
     return s
@@ -230,6 +257,8 @@ def _detect(s, t, m, supply, command, p):
         if s[S_TRIPPED] != 0.0:
             if s[S_SIGNAL] == 2.0:
                 s[S_DEAD_LEG] = i
+            elif s[S_SIGNAL] == 0.0:
+                s[S_BAD_PRESSURE_LEG] = i
             return
         # stuck pressure: unchanged while the spool moves
         if started and pl == s[PREV_PL + i]:
@@ -238,6 +267,7 @@ def _detect(s, t, m, supply, command, p):
             s[XM_MAX + i] = max(s[XM_MAX + i], xm)
             if s[PL_SAME + i] >= p.stuck_ticks and \
                     s[XM_MAX + i] - s[XM_MIN + i] > p.stuck_spool_m:
+                s[S_BAD_PRESSURE_LEG] = i
                 _trip(s, t, 4, i, 0, pl)
                 return
         else:
@@ -256,6 +286,8 @@ def _detect(s, t, m, supply, command, p):
         s[PREV_PL + i] = pl
         s[PREV_Q + i] = q
         s[Q_EST + i] = q
+        s[PL_SLOW + i] = pl if not started else \
+            s[PL_SLOW + i] + (pl - s[PL_SLOW + i]) / p.washout_ticks
         # end-stop approach: braking at the settling acceleration must stop before the stop
         braking = qd * qd / (2.0 * p.settle_acceleration_m_s2)
         if (qd < -p.stuck_velocity_m_s and braking > q - p.stroke_min_m - p.margin_m) or \
@@ -266,6 +298,12 @@ def _detect(s, t, m, supply, command, p):
         s[SAT + i] += (saturated - s[SAT + i]) / p.saturation_ticks
         if s[SAT + i] > 0.5:
             _trip(s, t, 6, i, -1, command[i])
+            return
+        off = abs(xm / p.spool_stroke_m - min(max(s[PREV_U + i], -1.0), 1.0))
+        s[MISMATCH + i] += ((1.0 if started and off > p.valve_mismatch else 0.0)
+                            - s[MISMATCH + i]) / p.valve_ticks
+        if s[MISMATCH + i] > 0.5:
+            _trip(s, t, 7, i, 1, off)
             return
     s[S_STARTED] = 1.0
 
@@ -290,6 +328,8 @@ def safety_step(state, t, measurement, supply, command, params):
     if s[S_TRIPPED] == 0.0:
         _detect(s, t, m, supply, command, p)
         if s[S_TRIPPED] == 0.0:
+            for i in range(6):
+                s[PREV_U + i] = command[i]
             return
         _start_settling(s, m, p)
     a, dt = p.settle_acceleration_m_s2, p.period
@@ -306,4 +346,10 @@ def safety_step(state, t, measurement, supply, command, params):
         s[TARGET + i] += s[TARGET_V + i] * dt
         u = p.velocity_gain_s_per_m * s[TARGET_V + i] + \
             p.position_gain_per_m * (s[TARGET + i] - q)
+        if i != s[S_BAD_PRESSURE_LEG]:  # dynamic pressure feedback: damps the oil spring
+            pl = m[i]
+            s[PL_SLOW + i] += (pl - s[PL_SLOW + i]) / p.washout_ticks
+            u -= p.pressure_damping_per_pa * (pl - s[PL_SLOW + i])
+        if supply < p.supply_trip_pa:
+            u = min(u, 0.0)  # opening chamber 1 to a dead supply would drain it: hold
         command[i] = min(max(u, -1.0), 1.0)

@@ -63,7 +63,8 @@ SETTINGS: dict[str, str] = {
     "supply_drop_factor": _POS, "seed": _INT, "metrics_start_s": _NONNEG, "oscillation": _BOOL,
     "perturbation": _BOOL, "plant_mass_add_kg": _NONNEG, "outer_smallest_eigenvalue": _POS,
     "outer_filter_hz": _POS, "period_s": _POS, "design_laps": _BOOL, "theoretical": _BOOL,
-    "alpha": _POS, "max_substeps": _INT, "max_memory_gib": _POS,
+    "alpha": _POS, "max_substeps": _INT, "max_memory_gib": _POS, "supervisor": _STR,
+    "faults": "a list of tables ([[faults]]: kind, at_s, …)",
 }
 
 # a sampled trajectory from a file instead of a profile: the table of the ``trajectory``
@@ -102,7 +103,9 @@ def check_settings(settings: dict, where: str = "scenario") -> dict:
             raise ValueError(f"{where}: unknown key {key!r}; {hint}")
         if key == "outer_filter_hz" and value is None:
             continue
-        if key == "spool_bias_m" and isinstance(value, list | tuple):
+        if key == "faults":
+            ok = isinstance(value, list | tuple) and all(isinstance(f, dict) for f in value)
+        elif key == "spool_bias_m" and isinstance(value, list | tuple):
             ok = len(value) == 6 and all(_type_ok(_REAL, v) for v in value)
         else:
             ok = _type_ok(SETTINGS[key], value)
@@ -144,7 +147,7 @@ def _check_trajectory_table(settings: dict, where: str) -> None:
 
 #: Settings that name a block (a registered name, "module:attr" or "file.py:attr").
 BLOCK_KEYS = ("actuator", "valve", "line", "inner_controller", "outer_controller",
-              "compare_with")
+              "compare_with", "supervisor")
 
 
 def anchor_paths(settings: dict, folder) -> dict:
@@ -252,7 +255,7 @@ def build_scenario(settings: dict, machine: MachineParameters | None = None):
 SCENARIO_KEYS = ("duration_s", "actuator", "valve", "line", "inner_controller",
                  "outer_controller", "kp_n_m", "kd_n_s_m", "inner_period_s", "outer_period_s",
                  "record_period_s", "seed", "block_settings", "max_substeps",
-                 "max_memory_gib")
+                 "max_memory_gib", "supervisor", "faults")
 
 
 def _renamed(s: dict, **names: str) -> dict:
@@ -325,4 +328,9 @@ def execute(settings: dict, machine: MachineParameters | None = None):
     bad = [k for k, v in values.items() if not math.isfinite(v)]
     if bad:
         raise RuntimeError(f"metrics {', '.join(bad)} are not finite")
+    if ds is not None:  # the run's health beside its metrics (NaN: did not happen)
+        from hydrohex.analysis import health
+
+        columns, warnings = health.of(ds)
+        values.update(columns, health_warning_text="\n".join(warnings))
     return values, ds

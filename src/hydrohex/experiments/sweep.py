@@ -32,7 +32,10 @@ import pandas as pd
 STORE_PERIOD_S = 5e-3  # the stored signals' sample period
 STORE_TAIL_S = 1.0  # runs recorded faster than 1 kHz keep only their last second, unthinned
 STORED = ("force", "force_ref", "pose", "pose_ref", "jack_length", "jack_length_ref",
-          "load_pressure", "position")
+          "load_pressure", "position", "valve_command", "supply_pressure",
+          # the run's health counters, per leg
+          "cavitation_count", "cavitation_first", "end_stop_time", "end_stop_depth",
+          "end_stop_first_contact", "end_stop_impact_velocity")
 
 
 @dataclass(frozen=True)

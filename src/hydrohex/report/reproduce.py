@@ -25,8 +25,12 @@ def level_table(rows: pd.DataFrame, experiment: Experiment) -> pd.DataFrame:
     (``ok``, or the first error of a failed repetition)."""
     rows = rows[rows.experiment == experiment.key]
     order = [lv for lv in experiment.levels if lv in set(rows.level)]
+    from hydrohex.analysis import health
+
+    details = [c for c in health.COLUMNS if c != "health_warnings"]
     numeric = rows.drop(columns=["experiment", "repetition", "run_id", "status", "error",
-                                 "pid", "wall_s", "digest", "signals"], errors="ignore")
+                                 "pid", "wall_s", "digest", "signals", *details],
+                        errors="ignore")
     table = numeric.groupby("level").mean(numeric_only=True).reindex(order)
     table = table.dropna(axis=1, how="all")  # metrics this experiment's runs do not make
     status = rows.groupby("level").apply(
@@ -34,6 +38,19 @@ def level_table(rows: pd.DataFrame, experiment: Experiment) -> pd.DataFrame:
         include_groups=False)
     table["status"] = status.reindex(order)
     return table
+
+
+def health_warnings(rows: pd.DataFrame, experiment: Experiment) -> list[str]:
+    """The health warnings of an experiment's runs, "level (repetition r): warning"."""
+    rows = rows[rows.experiment == experiment.key]
+    if "health_warning_text" not in rows:
+        return []
+    out = []
+    for _, row in rows.iterrows():
+        if isinstance(row.health_warning_text, str) and row.health_warning_text:
+            out += [f"{row.level} (repetition {row.repetition}): {w}"
+                    for w in row.health_warning_text.split("\n")]
+    return out
 
 
 def verdicts(experiment: Experiment, table: pd.DataFrame) -> list[dict]:
@@ -122,9 +139,11 @@ def _markdown(sections, summary, quick, minutes) -> str:
              "| same finding? |", "|---|---|---|---|---|"]
     lines += [f"| {v['experiment']} | {v['thesis']} | {v['ours']} | {v['criterion']} | "
               f"{verdict_text(v['holds'])} |" for v in summary]
-    for e, table, fig in sections:
+    for e, table, fig, warns in sections:
         lines += ["", f"## {e.key}: {e.title} ({e.section})", "",
                   table.to_markdown(floatfmt=".4g") if len(table) else "(no runs)"]
+        if warns:
+            lines += ["", "Run health:", ""] + [f"- {w}" for w in warns]
         if fig is not None:
             lines += ["", f"![{e.key}](figures/{fig.name})"]
     return "\n".join(lines) + "\n"
@@ -144,9 +163,12 @@ def _html(sections, summary, quick, minutes) -> str:
             f"{minutes:.1f} min. Every verdict is the stated criterion evaluated on the "
             "metrics.</p><table><tr><th>experiment</th><th>thesis's figure</th><th>our "
             f"figure</th><th>criterion</th><th>same finding?</th></tr>{rows}</table>"]
-    for e, table, fig in sections:
+    for e, table, fig, warns in sections:
         body.append(f"<h2>{e.key}: {html.escape(e.title)} ({e.section})</h2>")
         body.append(table.to_html(float_format=lambda x: f"{x:.4g}") if len(table) else "")
+        if warns:
+            body.append("<p>Run health:</p><ul>" + "".join(
+                f"<li>{html.escape(w)}</li>" for w in warns) + "</ul>")
         if fig is not None:
             data = base64.b64encode(fig.read_bytes()).decode()
             body.append(f"<img alt='{e.key}' src='data:image/png;base64,{data}'>")
@@ -170,7 +192,7 @@ def reproduce(out_dir: str | Path, *, quick: bool = False, keys=None, executor=N
     sections, summary = [], []
     for e in experiments:
         table = level_table(rows, e)
-        sections.append((e, table, figure(e, out)))
+        sections.append((e, table, figure(e, out), health_warnings(rows, e)))
         summary += verdicts(e, table)
     minutes = (time.perf_counter() - start) / 60
     (out / "report.md").write_text(_markdown(sections, summary, quick, minutes))

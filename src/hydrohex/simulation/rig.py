@@ -83,7 +83,7 @@ def simulate_rig(machine: MachineParameters, controller: str = "indi", *,
     def var(col, units, name):
         return (("time",), record[:, col], {"units": units, "long_name": name})
 
-    return xr.Dataset(
+    ds = xr.Dataset(
         {"force": var(rk.RIG_FORCE, "N", "jack force"),
          "force_ref": var(rk.RIG_FORCE_REF, "N", "force reference"),
          "load_pressure": var(rk.RIG_LOAD_PRESSURE, "Pa", "load pressure"),
@@ -95,6 +95,12 @@ def simulate_rig(machine: MachineParameters, controller: str = "indi", *,
         attrs={"controller": controller, "mass_kg": mass_kg, "valve": valve, "line": line,
                "amplitude": amplitude, "frequency_hz": frequency_hz, "period_s": period_s,
                "force_scale_n": float(h.act.area * belief.supply_pressure_pa)})
+    from hydrohex.analysis import health
+
+    sup = machine.supply
+    health.store(ds, *health.assess(ds, float(h.act.area * (sup.supply_pressure_pa
+                                                             - sup.return_pressure_pa))))
+    return ds
 
 
 def normalised_force_error_rms(ds: xr.Dataset, settle_s: float = 0.0) -> float:
