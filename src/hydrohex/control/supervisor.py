@@ -30,7 +30,10 @@ reason                condition (per leg; the thresholds are :class:`SafetySetti
                       exponential window of ``saturation_window_s`` (a valve-saturated limit
                       cycle or a runaway)
 7 valve fault         the measured spool off the previous tick's (saturated) command by more
-                      than ``valve_mismatch_fraction`` of its stroke for more than half of a
+                      than ``valve_mismatch_fraction`` of its stroke, the command steady
+                      (changed by less than a quarter of that) and not saturated (a
+                      saturated valve lags at its slew rate: detector 6's), for more than
+                      half of a
                       window of ``valve_window_s`` (a healthy valve follows within a few ms:
                       a jammed valve or a failed torque motor)
 ====================  ===============================================================
@@ -299,8 +302,11 @@ def _detect(s, t, m, supply, command, p):
         if s[SAT + i] > 0.5:
             _trip(s, t, 6, i, -1, command[i])
             return
+        # a valve off a steady command (a chattering command is the loop's problem)
         off = abs(xm / p.spool_stroke_m - min(max(s[PREV_U + i], -1.0), 1.0))
-        s[MISMATCH + i] += ((1.0 if started and off > p.valve_mismatch else 0.0)
+        steady = abs(command[i] - s[PREV_U + i]) < 0.25 * p.valve_mismatch and \
+            abs(s[PREV_U + i]) < p.saturation_level
+        s[MISMATCH + i] += ((1.0 if started and steady and off > p.valve_mismatch else 0.0)
                             - s[MISMATCH + i]) / p.valve_ticks
         if s[MISMATCH + i] > 0.5:
             _trip(s, t, 7, i, 1, off)
