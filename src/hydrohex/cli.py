@@ -103,7 +103,8 @@ def _build_parser() -> argparse.ArgumentParser:
     _strict_option(run)
 
     exp = _sub(sub, "experiment", "run one experiment of the thesis and judge its findings")
-    exp.add_argument("key", help="M1 … M3, F1 … F9, O1 … O5, S4, S5")
+    exp.add_argument("key", help="M1 … M3, F1 … F9, O1 … O5, S4, S5, or FI (the fault "
+                                 "catalogue)")
     _sweep_options(exp)
 
     sw = _sub(sub, "sweep", "run an experiment's levels × repetitions (robustness sweep)")
@@ -351,7 +352,8 @@ def _health_warnings(console, results: dict) -> int:
 
 
 def _row_warnings(console, rows) -> int:
-    """Print the health warnings of a sweep's rows, by level; their number."""
+    """Print which health warnings each run of a sweep has (one line per run; the texts are
+    the rows' ``health_warning_text``); their number."""
     if "health_warning_text" not in rows:
         return 0
     count = 0
@@ -359,10 +361,13 @@ def _row_warnings(console, rows) -> int:
         text = row.health_warning_text
         if not isinstance(text, str) or not text:
             continue
-        for line in text.split("\n"):
-            console.print(f"[bold yellow]warning[/] ({row.experiment} {row.level}, repetition "
-                          f"{row.repetition}): {line}", highlight=False)
-            count += 1
+        kinds = [line.split(":")[0] for line in text.split("\n")]
+        console.print(f"[bold yellow]warning[/] {row.experiment} {row.level} (repetition "
+                      f"{row.repetition}): {', '.join(kinds)}", highlight=False,
+                      soft_wrap=True)
+        count += len(kinds)
+    if count:
+        console.print("(the warnings in full: column health_warning_text of metrics.parquet)")
     return count
 
 
@@ -450,7 +455,7 @@ def _experiment(args: argparse.Namespace, repetitions: int | None = None) -> int
     console = Console()
     table = rp.level_table(rows, e)
     console.print(f"[bold]{e.key}[/]: {e.title} ({e.section})")
-    console.print(table.to_string(float_format=lambda x: f"{x:.4g}"))
+    print(table.to_string(float_format=lambda x: f"{x:.4g}"))  # the terminal wraps, not us
     if repetitions is not None:
         spread = rows.groupby("level").std(numeric_only=True)
         console.print("standard deviation over the repetitions:")

@@ -54,7 +54,7 @@ def _oscillation(t: np.ndarray, error: np.ndarray, reference: np.ndarray) -> dic
     if t.size < 64:
         return out
     period = float(t[1] - t[0])
-    n = min(int(round(WINDOW_S / period)), t.size // 2)
+    n = min(round(WINDOW_S / period), t.size // 2)
     if n < 64 or 1.0 / (2 * period) <= OSCILLATION_MIN_HZ:
         return out
     e, r = error[-n:], reference[-n:]

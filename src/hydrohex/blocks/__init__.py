@@ -50,6 +50,5 @@ from hydrohex.blocks import (  # noqa: E402, F401 (register)
 )
 
 __all__ = ["MECHANICS", "REGISTRIES", "SIGNATURES", "Actuator", "BlockError",
-           "InnerController", "Line", "OuterController", "Supervisor", "Valve", "block_name", "is_builtin",
-           "kinds",
-           "names", "register", "resolve", "resolve_mechanics"]
+           "InnerController", "Line", "OuterController", "Supervisor", "Valve", "block_name",
+           "is_builtin", "kinds", "names", "register", "resolve", "resolve_mechanics"]

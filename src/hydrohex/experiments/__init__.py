@@ -1,17 +1,20 @@
 """The thesis's experiments as declarative definitions, their runs and sweeps."""
 
 from hydrohex.experiments.definitions import EXPERIMENTS, Experiment, Finding
+from hydrohex.experiments.faults import FAULT_EXPERIMENTS
 from hydrohex.experiments.runs import build_scenario, execute
 from hydrohex.experiments.sweep import Task, read_table, run_sweep, run_task, tasks_of
 
-__all__ = ["EXPERIMENTS", "Experiment", "Finding", "Task", "build_scenario", "execute",
+__all__ = ["EXPERIMENTS", "FAULT_EXPERIMENTS", "Experiment", "Finding", "Task",
+           "build_scenario", "execute",
            "read_table", "run_sweep", "run_task", "tasks_of"]
 
 
 def get(key: str) -> Experiment:
-    """The experiment ``key`` (e.g. ``"F6"``); an unknown key lists the valid ones."""
+    """The experiment ``key`` (e.g. ``"F6"``, or ``"FI"`` the fault catalogue); an unknown
+    key lists the valid ones."""
+    known = {**EXPERIMENTS, **FAULT_EXPERIMENTS}
     try:
-        return EXPERIMENTS[key]
+        return known[key]
     except KeyError:
-        raise ValueError(f"experiment {key!r}: unknown; valid: "
-                         f"{', '.join(EXPERIMENTS)}") from None
+        raise ValueError(f"experiment {key!r}: unknown; valid: {', '.join(known)}") from None

@@ -40,6 +40,8 @@ class Experiment:
     repetitions: int = 1
     quick: dict = field(default_factory=dict)
     figure: str | None = None  # the variable of the figure: "force_error" | "z_error" | …
+    health: bool = False  # its table shows the runs' health columns (the fault catalogue)
+    columns: tuple[str, ...] | None = None  # its table's columns (None: every metric)
 
     def runs(self, quick: bool = False) -> list[tuple[str, int, dict]]:
         """(level, repetition, settings) of every run; repetitions differ in their seed."""

@@ -27,7 +27,8 @@ def level_table(rows: pd.DataFrame, experiment: Experiment) -> pd.DataFrame:
     order = [lv for lv in experiment.levels if lv in set(rows.level)]
     from hydrohex.analysis import health
 
-    details = [c for c in health.COLUMNS if c != "health_warnings"]
+    details = [] if experiment.health else [c for c in health.COLUMNS
+                                             if c != "health_warnings"]
     numeric = rows.drop(columns=["experiment", "repetition", "run_id", "status", "error",
                                  "pid", "wall_s", "digest", "signals", *details],
                         errors="ignore")
@@ -37,6 +38,10 @@ def level_table(rows: pd.DataFrame, experiment: Experiment) -> pd.DataFrame:
         lambda g: "ok" if (g.status == "ok").all() else g.error[g.status != "ok"].iloc[0],
         include_groups=False)
     table["status"] = status.reindex(order)
+    if experiment.health and "supervisor_reason" in rows:
+        table["supervisor_reason"] = rows.groupby("level").supervisor_reason.first()
+    if experiment.columns:
+        table = table[[c for c in experiment.columns if c in table.columns]]
     return table
 
 
