@@ -346,7 +346,8 @@ def _health_warnings(console, results: dict) -> int:
     count = 0
     for name, ds in results.items():
         for text in health.of(ds)[1]:
-            console.print(f"[bold yellow]warning[/] ({name}): {text}", highlight=False)
+            console.print(f"[bold yellow]warning[/] ({name}): {text}", highlight=False,
+                          soft_wrap=True)
             count += 1
     return count
 

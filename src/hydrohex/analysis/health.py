@@ -75,10 +75,12 @@ def _oscillation(t: np.ndarray, error: np.ndarray, reference: np.ndarray) -> dic
     if own[k, leg] > 0:
         out["oscillation_hz"] = float(freqs[k])
         out["oscillation_amplitude"] = float(own[k, leg])
-    # growth of the band's RMS over the window (first vs last quarter, by FFT masking)
-    spectrum = np.fft.rfft(e, axis=0)
-    spectrum[~band] = 0.0
-    high = np.fft.irfft(spectrum, n, axis=0)
+    # growth of the band's RMS over the window, first vs last quarter (a zero-phase
+    # high-pass: FFT masking would wrap the growing end onto the start)
+    from scipy.signal import butter, sosfiltfilt
+
+    high = sosfiltfilt(butter(4, OSCILLATION_MIN_HZ, "highpass", fs=1.0 / period,
+                              output="sos"), e, axis=0)
     q = n // 4
     first, last = np.sqrt(np.mean(high[:q] ** 2)), np.sqrt(np.mean(high[-q:] ** 2))
     out["oscillation_growth"] = float(last / first) if first > 0 else math.nan

@@ -161,6 +161,14 @@ class Scenario:
                 raise ValueError(f"faults[{k}]: {f.describe()}: needs hydraulic legs, not "
                                  f"{actuator.name!r}")
         object.__setattr__(self, "faults", faults)
+        if not isinstance(self.block_settings, dict):
+            raise ValueError(f"block_settings = {self.block_settings!r}: must be a table of "
+                             "settings by block name")
+        used = {blocks.block_name(kind, getattr(self, kind)) for kind in blocks.kinds()}
+        unused = sorted(set(self.block_settings) - used)
+        if unused:
+            raise ValueError(f"block_settings.{unused[0]}: no block of that name in this "
+                             f"scenario (its blocks: {', '.join(sorted(used))})")
 
     def block(self, kind: str):
         """The spec of this scenario's block of ``kind``."""
