@@ -112,3 +112,13 @@ def test_sampled_trajectory_example_runs_the_file_it_wrote(tmp_path):
     assert span[0] > 0.29 and np.degrees(span[4]) > 5.0  # the onset and the tilt are in
     assert result["max_error"]["x"] < 0.01 * span[0]
     assert result["max_error"]["pitch"] < 0.01 * span[4]
+
+
+def test_supply_loss_example_settles_with_the_supervisor(tmp_path):
+    runs = _load("supply_loss_supervisor").main(["--duration", "9", "--output",
+                                                 str(tmp_path / "fig.png")])
+    assert (tmp_path / "fig.png").stat().st_size > 10_000
+    none, safety = runs["none"].attrs, runs["safety"].attrs
+    assert abs(none["health_end_stop_impact_m_s"]) > 0.5  # the jacks fall into the buffers
+    assert safety["health_supervisor_reason"] == "supply loss"
+    assert abs(safety.get("health_end_stop_impact_m_s", 0.0)) < 0.05
