@@ -180,3 +180,22 @@ def test_the_workers_of_a_killed_sweep_end_with_it(tmp_path):
               .rsplit(")", 1)[1].split()[0] for w in workers):
         assert time.monotonic() < deadline, f"workers {workers} outlived the sweep"
         time.sleep(0.2)
+
+
+def test_rows_and_stored_signals_carry_the_run_health(tmp_path):
+    """A run into the end stops: its row has the health columns and its warnings, its
+    stored signals the per-leg counters."""
+    import xarray as xr
+
+    falling = {"actuator": "hydraulic", "inner_controller": "indi", "duration_s": 2.0,
+               "mass_belief_scale": 0.2, "kp_n_m": 0.0, "kd_n_s_m": 0.0}
+    table = run_sweep([Task("X", "falling", 0, falling)], tmp_path, workers=1,
+                      progress=False)
+    row = table.iloc[0]
+    assert row.end_stop_legs == 6 and row.cavitation_count > 0
+    assert 0 < row.end_stop_first_s < 2.0 and row.end_stop_time_max_s <= 2.0
+    assert row.health_warning_text.startswith("end stop: leg")
+    with xr.open_dataset(next((tmp_path / "runs").glob("*.nc"))) as ds:
+        assert {"cavitation_count", "end_stop_time", "end_stop_first_contact",
+                "end_stop_impact_velocity"} <= set(ds.data_vars)
+        assert ds.attrs["health_end_stop_legs"] == 6
