@@ -39,8 +39,8 @@ def test_a_limit_cycle_is_found_with_its_frequency_and_amplitude():
                     reference=lambda t: np.tile(0.3 * SCALE * np.sin(2 * np.pi * t)[:, None],
                                                 (1, 6)))
     cols, warnings = health.assess(ds, SCALE)
-    assert cols["oscillation_hz"] == 37.0
-    assert cols["oscillation_amplitude"] == pytest.approx(0.05, rel=1e-3)
+    assert cols["limit_cycle_hz"] == 37.0
+    assert cols["limit_cycle_amplitude"] == pytest.approx(0.05, rel=1e-3)
     assert any(w.startswith("oscillation: a limit cycle at 37.0 Hz") for w in warnings)
 
 
@@ -49,20 +49,20 @@ def test_a_lagging_tracker_is_no_limit_cycle():
     ref = lambda t: np.tile(0.3 * SCALE * np.sin(2 * np.pi * 10 * t)[:, None], (1, 6))
     ds = _synthetic(lambda t: -0.1 * ref(t), reference=ref)
     cols, warnings = health.assess(ds, SCALE)
-    assert cols["oscillation_amplitude"] == 0.0 and not warnings
+    assert cols["limit_cycle_amplitude"] == 0.0 and not warnings
 
 
 def test_a_slow_error_is_no_limit_cycle_at_the_band_edge():
     ds = _synthetic(_on_leg(0, lambda t: 0.3 * SCALE * t))  # a ramp: its spectrum falls
     cols, warnings = health.assess(ds, SCALE)
-    assert not warnings and math.isnan(cols["oscillation_hz"])
+    assert not warnings and math.isnan(cols["limit_cycle_hz"])
 
 
 def test_a_growing_oscillation_is_reported():
     ds = _synthetic(_on_leg(4, lambda t: 1e-4 * SCALE * np.exp(4 * t)
                             * np.sin(2 * np.pi * 50.5 * t)))
     cols, warnings = health.assess(ds, SCALE)
-    assert cols["oscillation_growth"] == pytest.approx(math.exp(4 * 0.75), rel=0.1)
+    assert cols["limit_cycle_growth"] == pytest.approx(math.exp(4 * 0.75), rel=0.1)
     assert any("oscillation" in w for w in warnings)
 
 

@@ -41,16 +41,16 @@ GROWTH_WARN = 2.0
 COLUMNS = ("health_warnings", "end_stop_legs", "end_stop_first_s", "end_stop_first_leg",
            "end_stop_impact_m_s", "end_stop_depth_max_m", "end_stop_time_max_s",
            "cavitation_count", "cavitation_first_s", "cavitation_first_leg",
-           "supply_below_return_s", "valve_saturation_share_max", "oscillation_hz",
-           "oscillation_amplitude", "oscillation_growth", "supervisor_trip_s",
+           "supply_below_return_s", "valve_saturation_share_max", "limit_cycle_hz",
+           "limit_cycle_amplitude", "limit_cycle_growth", "supervisor_trip_s",
            "supervisor_reason")
 
 
 def _oscillation(t: np.ndarray, error: np.ndarray, reference: np.ndarray) -> dict:
     """The strongest self-generated spectral line of ``error`` (time × legs) above
     :data:`OSCILLATION_MIN_HZ` in the run's last window, and the growth of that band."""
-    out = {"oscillation_hz": math.nan, "oscillation_amplitude": 0.0,
-           "oscillation_growth": math.nan}
+    out = {"limit_cycle_hz": math.nan, "limit_cycle_amplitude": 0.0,
+           "limit_cycle_growth": math.nan}
     if t.size < 64:
         return out
     period = float(t[1] - t[0])
@@ -73,8 +73,8 @@ def _oscillation(t: np.ndarray, error: np.ndarray, reference: np.ndarray) -> dic
     own = np.where(peak & (amp_e > 2 * amp_r) & band[:, None], amp_e, 0.0)
     k, leg = np.unravel_index(np.argmax(own), own.shape)
     if own[k, leg] > 0:
-        out["oscillation_hz"] = float(freqs[k])
-        out["oscillation_amplitude"] = float(own[k, leg])
+        out["limit_cycle_hz"] = float(freqs[k])
+        out["limit_cycle_amplitude"] = float(own[k, leg])
     # growth of the band's RMS over the window, first vs last quarter (a zero-phase
     # high-pass: FFT masking would wrap the growing end onto the start)
     from scipy.signal import butter, sosfiltfilt
@@ -83,7 +83,7 @@ def _oscillation(t: np.ndarray, error: np.ndarray, reference: np.ndarray) -> dic
                               output="sos"), e, axis=0)
     q = n // 4
     first, last = np.sqrt(np.mean(high[:q] ** 2)), np.sqrt(np.mean(high[-q:] ** 2))
-    out["oscillation_growth"] = float(last / first) if first > 0 else math.nan
+    out["limit_cycle_growth"] = float(last / first) if first > 0 else math.nan
     out["_band_rms_last"] = float(last)
     return out
 
@@ -156,12 +156,12 @@ def assess(ds, force_scale_n: float, trip: dict | None = None,
         osc = _oscillation(t, error, (f_ref / force_scale_n)[ok].reshape(t.size, -1))
         last = osc.pop("_band_rms_last", 0.0)
         cols.update(osc)
-        if osc["oscillation_amplitude"] >= OSCILLATION_WARN:
-            warnings.append(f"oscillation: a limit cycle at {osc['oscillation_hz']:.1f} Hz "
-                            f"of {osc['oscillation_amplitude']:.1%} of A_p P_s in the "
+        if osc["limit_cycle_amplitude"] >= OSCILLATION_WARN:
+            warnings.append(f"oscillation: a limit cycle at {osc['limit_cycle_hz']:.1f} Hz "
+                            f"of {osc['limit_cycle_amplitude']:.1%} of A_p P_s in the "
                             "force error at the end of the run")
-        elif osc["oscillation_growth"] > GROWTH_WARN and last >= OSCILLATION_WARN / 2:
-            warnings.append(f"oscillation: growing ×{osc['oscillation_growth']:.1f} over "
+        elif osc["limit_cycle_growth"] > GROWTH_WARN and last >= OSCILLATION_WARN / 2:
+            warnings.append(f"oscillation: growing ×{osc['limit_cycle_growth']:.1f} over "
                             "the last second (force error above "
                             f"{OSCILLATION_MIN_HZ:g} Hz)")
     if trip is not None:

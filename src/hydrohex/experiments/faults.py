@@ -93,7 +93,7 @@ FI = Experiment(
     figure=None,
     health=True,
     columns=("leg_error_max_m", "health_warnings", "end_stop_impact_m_s", "cavitation_count",
-             "valve_saturation_share_max", "oscillation_amplitude", "supervisor_trip_s",
+             "valve_saturation_share_max", "limit_cycle_amplitude", "supervisor_trip_s",
              "supervisor_reason", "status"),
 )
 

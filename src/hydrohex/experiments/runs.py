@@ -332,5 +332,8 @@ def execute(settings: dict, machine: MachineParameters | None = None):
         from hydrohex.analysis import health
 
         columns, warnings = health.of(ds)
+        clash = sorted(set(columns) & set(values))
+        if clash:  # a metric of the same name would be overwritten
+            raise RuntimeError(f"health columns {clash} clash with the run's metrics")
         values.update(columns, health_warning_text="\n".join(warnings))
     return values, ds

@@ -27,7 +27,9 @@ kind                     what happens (``value``)
 ``signal`` is ``pressure`` (the load-pressure transducer: the inner loop's P_L, and the
 outer loop's force reading A_p P_L), ``spool`` (the main-spool position) or ``length``
 (the jack-length transducer, both loops). Each fault acts from ``at_s`` until ``until_s``
-(default: the end of the run).
+(default: the end of the run). :func:`~hydrohex.simulation.simulate` applies them all; the
+steppable :class:`~hydrohex.simulation.Plant` (whose sensors and valve inputs are the
+caller's) applies the supply faults and the line bursts.
 """
 
 from __future__ import annotations
