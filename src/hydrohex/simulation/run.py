@@ -377,8 +377,7 @@ def _check_leaks(scn: Scenario, h: float) -> None:
     """Refuse a line burst the plant's sub-step cannot integrate: the chamber's pressure
     then falls with the eigenvalue β g / V (g the leak's conductance, V the chamber's
     smallest volume, its dead volume); RK4 is stable for |λ| h < 2.78."""
-    act, beta = scn.machine.actuator, scn.machine.oil.bulk_modulus_pa if scn.machine.oil \
-        else None
+    act, beta = scn.machine.actuator, scn.machine.oil.bulk_modulus_pa
     for k, f in enumerate(scn.faults):
         if f.kind != "line_burst":
             continue
