@@ -45,6 +45,7 @@ from hydrohex.analysis import metrics
 from hydrohex.control.inner import CdpSettings, HydraulicBelief, IndiSettings
 from hydrohex.control.outer import IndiMotionSettings, believed_mechanics
 from hydrohex.parameters import MachineParameters, load_parameters, pack_mechanics
+from hydrohex.parameters.plausibility import check_setting
 
 KINDS = ("engine", "rig", "mimo")
 
@@ -108,6 +109,7 @@ def check_settings(settings: dict, where: str = "scenario") -> dict:
             ok = _type_ok(SETTINGS[key], value)
         if not ok:
             raise ValueError(f"{where}: {key} = {value!r}: must be {SETTINGS[key]}")
+        check_setting(f"{where}: {key}", key, value)  # plausible scales and offsets
     if "trajectory" in settings:
         _check_trajectory_table(settings, where)
     pair = [k for k in ("supply_drop_at_s", "supply_drop_factor") if k in settings]
@@ -117,6 +119,10 @@ def check_settings(settings: dict, where: str = "scenario") -> dict:
                          "supply_drop_at_s to supply_drop_factor × its pressure)")
     if "seed" in settings and not 0 <= settings["seed"] < 2**32:
         raise ValueError(f"{where}: seed = {settings['seed']!r}: must be 0 … 2³² − 1")
+    start, end = settings.get("metrics_start_s"), settings.get("duration_s")
+    if start is not None and end is not None and start >= end:
+        raise ValueError(f"{where}: metrics_start_s = {start!r}: must be before the end of "
+                         f"the run, duration_s = {end!r} (no samples to measure)")
     return settings
 
 
