@@ -15,6 +15,12 @@ from hydrohex.mechanics import kernels as k
 from hydrohex.mechanics.kernels import MechParams
 
 
+def _mech(mech) -> None:
+    if not isinstance(mech, MechParams):
+        raise TypeError(f"mech must be the kernels' MechParams (from "
+                        f"hydrohex.parameters.pack_mechanics), got {type(mech).__name__}")
+
+
 class DynamicsTerms(NamedTuple):
     """M(z) ṡ + η(z, s) = H(z) F at one state."""
 
@@ -24,7 +30,10 @@ class DynamicsTerms(NamedTuple):
 
 
 def _vec6(name: str, value) -> np.ndarray:
-    arr = np.ascontiguousarray(value, dtype=float)
+    try:
+        arr = np.ascontiguousarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be 6 finite numbers, got {value!r}") from None
     if arr.shape != (6,) or not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be 6 finite numbers, got {value!r}")
     return arr
@@ -32,6 +41,7 @@ def _vec6(name: str, value) -> np.ndarray:
 
 def dynamics_terms(pose, velocity, mech: MechParams, legs: bool = True) -> DynamicsTerms:
     """M, η and H at the pose z and platform velocity s = [ċ, ω]."""
+    _mech(mech)
     w = k.make_work()
     k.dynamics_terms(_vec6("pose", pose), _vec6("velocity", velocity), mech, w, legs)
     return DynamicsTerms(w.mass_matrix.copy(), w.eta.copy(), w.h.copy())
@@ -39,6 +49,7 @@ def dynamics_terms(pose, velocity, mech: MechParams, legs: bool = True) -> Dynam
 
 def forward_dynamics(pose, velocity, force, mech: MechParams, legs: bool = True) -> np.ndarray:
     """Platform acceleration ṡ = [c̈, ω̇] produced by the leg forces F (N)."""
+    _mech(mech)
     w = k.make_work()
     out = np.empty(6)
     k.forward_dynamics(_vec6("pose", pose), _vec6("velocity", velocity),
@@ -49,6 +60,7 @@ def forward_dynamics(pose, velocity, force, mech: MechParams, legs: bool = True)
 def inverse_dynamics(pose, velocity, acceleration, mech: MechParams,
                      legs: bool = True) -> np.ndarray:
     """Leg forces F (N) that produce the platform acceleration ṡ at (z, s)."""
+    _mech(mech)
     w = k.make_work()
     out = np.empty(6)
     pivot = k.inverse_dynamics(_vec6("pose", pose), _vec6("velocity", velocity),

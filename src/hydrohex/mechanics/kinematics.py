@@ -6,6 +6,8 @@ Conventions as in :mod:`hydrohex.mechanics.kernels`: x forward, y right, z down;
 
 from __future__ import annotations
 
+import math
+import reprlib
 from typing import NamedTuple
 
 import numpy as np
@@ -31,17 +33,48 @@ class LegGeometry(NamedTuple):
     lengths_m: np.ndarray  # (6,) L_i
 
 
-def _pose(pose) -> np.ndarray:
-    arr = np.ascontiguousarray(pose, dtype=float)
+def _floats(name: str, value, expected: str) -> np.ndarray:
+    """``value`` as a contiguous float array; anything numpy cannot read as one (a ragged
+    list, a word) is named with the shape it must have."""
+    try:
+        return np.ascontiguousarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {expected}, got {reprlib.repr(value)}") from None
+
+
+def _pose(pose, name: str = "pose") -> np.ndarray:
+    arr = _floats(name, pose, "6 finite numbers [x, y, z, roll, pitch, yaw]")
     if arr.shape != (6,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"pose must be 6 finite numbers [x, y, z, roll, pitch, yaw], got {pose!r}")
+        raise ValueError(f"{name} must be 6 finite numbers [x, y, z, roll, pitch, yaw], got "
+                         f"{reprlib.repr(pose)}")
+    return arr
+
+
+def _mech(mech) -> MechParams:
+    if not isinstance(mech, MechParams):
+        raise TypeError(f"mech must be the kernels' MechParams (from "
+                        f"hydrohex.parameters.pack_mechanics), got {type(mech).__name__}")
+    return mech
+
+
+def _rows(name: str, value, n: int | None, what: str) -> np.ndarray:
+    """An (N, 6) array of finite numbers (N = ``n`` when given), checked in Python so the
+    compiled loop never reads past a row or types a 1-D array."""
+    rows = "N" if n is None else str(n)
+    expected = f"an array of shape ({rows}, 6): {what}, one row per sample"
+    arr = _floats(name, value, expected)
+    if arr.ndim != 2 or arr.shape[1] != 6 or (n is not None and arr.shape[0] != n):
+        raise ValueError(f"{name} must be {expected}, got shape {arr.shape}")
+    bad = np.flatnonzero(~np.isfinite(arr).all(axis=1))
+    if bad.size:
+        raise ValueError(f"{name} must be finite: row {bad[0]} is {arr[bad[0]].tolist()}")
     return arr
 
 
 def inverse_kinematics(pose, mech: MechParams) -> LegGeometry:
     """Gimbal offsets, unit leg vectors and leg lengths at ``pose`` (eq. 3.23)."""
     rot, q, l, length = np.empty((3, 3)), np.empty((6, 3)), np.empty((6, 3)), np.empty(6)
-    k.leg_geometry(_pose(pose), mech, rot, q, l, length)
+    k.leg_geometry(_pose(pose), _mech(mech), rot, q, l, length)
     return LegGeometry(q, l, length)
 
 
@@ -82,15 +115,29 @@ class JointTrajectory(NamedTuple):
 
 
 def joint_trajectory(time_s, poses, pose_rates, pose_accs, mech: MechParams) -> JointTrajectory:
-    """Map pose, Euler-angle rates and their derivatives to s, ṡ, q, q̇, q̈ at every sample."""
-    poses = np.ascontiguousarray(poses, dtype=float)
-    rates = np.ascontiguousarray(pose_rates, dtype=float)
-    accs = np.ascontiguousarray(pose_accs, dtype=float)
+    """Map pose, Euler-angle rates and their derivatives to s, ṡ, q, q̇, q̈ at every sample.
+
+    ``time_s`` is (N,); ``poses``, ``pose_rates`` and ``pose_accs`` are (N, 6), finite.
+
+    Raises
+    ------
+    ValueError
+        An argument of another shape or with a non-finite value (naming it).
+    """
+    poses = _rows("poses", poses, None, "poses [x, y, z, roll, pitch, yaw] (m, rad)")
     n = poses.shape[0]
+    rates = _rows("pose_rates", pose_rates, n, "pose rates (m/s, rad/s)")
+    accs = _rows("pose_accs", pose_accs, n, "pose accelerations (m/s², rad/s²)")
+    times = _floats("time_s", time_s, f"{n} times (s), one per pose")
+    if times.shape != (n,) or not np.all(np.isfinite(times)):
+        raise ValueError(f"time_s must be {n} finite times (s), one per pose, got shape "
+                         f"{times.shape}" + ("" if times.shape != (n,) else " with a non-finite"
+                                             " time"))
+    _mech(mech)
     s, sdot = np.empty((n, 6)), np.empty((n, 6))
     q, qd, qdd = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, 6))
     _joint_trajectory(poses, rates, accs, mech, s, sdot, q, qd, qdd)
-    return JointTrajectory(np.asarray(time_s, dtype=float), poses, s, sdot, q, qd, qdd)
+    return JointTrajectory(times, poses, s, sdot, q, qd, qdd)
 
 
 def forward_kinematics(lengths, mech: MechParams, guess=None, tol: float = 1e-11,
@@ -100,10 +147,14 @@ def forward_kinematics(lengths, mech: MechParams, guess=None, tol: float = 1e-11
     Returns the pose and the iterations used. Raises :class:`ForwardKinematicsError` when
     it does not converge to ``tol`` (m and rad) within ``max_iter`` iterations.
     """
-    lengths = np.ascontiguousarray(lengths, dtype=float)
+    lengths = _floats("lengths", lengths, "6 positive finite leg lengths (m)")
     if lengths.shape != (6,) or not np.all(np.isfinite(lengths)) or np.any(lengths <= 0):
         raise ValueError(f"lengths must be 6 positive finite numbers, got {lengths!r}")
-    guess = np.zeros(6) if guess is None else _pose(guess)
+    guess = np.zeros(6) if guess is None else _pose(guess, "guess")
+    _tolerance(tol)
+    if isinstance(max_iter, bool) or not isinstance(max_iter, int | np.integer) or max_iter < 1:
+        raise ValueError(f"max_iter must be a positive integer, got {max_iter!r}")
+    _mech(mech)
     pose = np.empty(6)
     its = k.forward_kinematics(lengths, guess, mech, max_iter, tol, pose)
     if its < 0:
@@ -113,6 +164,12 @@ def forward_kinematics(lengths, mech: MechParams, guess=None, tol: float = 1e-11
             f"{np.round(guess, 6).tolist()}: no pose has these lengths near the guess, or "
             "the pose is near a singularity")
     return pose, its
+
+
+def _tolerance(tol) -> None:
+    if isinstance(tol, bool) or not isinstance(tol, int | float) or not (
+            math.isfinite(tol) and tol > 0):
+        raise ValueError(f"tol must be a positive number (m and rad), got {tol!r}")
 
 
 @njit(cache=True)
@@ -126,8 +183,14 @@ def _forward_kinematics_series(lengths, mech, tol, poses):
 
 
 def forward_kinematics_series(lengths, mech: MechParams, tol: float = 1e-10) -> np.ndarray:
-    """Poses for a time series of leg lengths, each solve warm-started from the previous."""
-    lengths = np.ascontiguousarray(lengths, dtype=float)
+    """Poses for a time series of leg lengths (N, 6), each solve warm-started from the
+    previous."""
+    lengths = _rows("lengths", lengths, None, "leg lengths (m)")
+    if np.any(lengths <= 0):
+        raise ValueError(f"lengths must be positive: row {int(np.argwhere(lengths <= 0)[0, 0])}"
+                         " has a leg of zero or negative length")
+    _tolerance(tol)
+    _mech(mech)
     poses = np.empty((lengths.shape[0], 6))
     bad = _forward_kinematics_series(lengths, mech, tol, poses)
     if bad >= 0:
@@ -178,9 +241,18 @@ def random_workspace_poses(mech: MechParams, stroke, n: int, rng: np.random.Gene
     """``n`` random poses whose leg lengths lie inside ``stroke`` (rejection sampling over a
     box around neutral: ±0.45 m in x and y, ±0.4 m in z, ±0.25 rad in roll and pitch,
     ±0.35 rad in yaw, times ``scale``)."""
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 0:
+        raise ValueError(f"n must be a non-negative integer, got {n!r}")
+    if not (isinstance(scale, int | float) and math.isfinite(scale) and scale > 0):
+        raise ValueError(f"scale must be a positive number, got {scale!r}")
     box = scale * np.array([0.45, 0.45, 0.4, 0.25, 0.25, 0.35])
-    out = []
+    out, tries = [], 0
     while len(out) < n:
+        tries += 1
+        if tries > 10_000 + 1_000 * n:  # the box far outside the workspace: say so
+            raise ValueError(f"random_workspace_poses: {len(out)} of {n} poses inside the "
+                             f"stroke after {tries - 1} draws (scale = {scale!r}); a smaller "
+                             "scale samples the workspace")
         pose = rng.uniform(-box, box)
         lengths = inverse_kinematics(pose, mech).lengths_m
         if lengths.min() > stroke.jack_length_min_m and lengths.max() < stroke.jack_length_max_m:
