@@ -10,7 +10,6 @@ import dataclasses
 import math
 import sys
 import time
-import tomllib
 from pathlib import Path
 
 from hydrohex import blocks
@@ -129,12 +128,11 @@ def _settings(args: argparse.Namespace) -> dict:
     from hydrohex.experiments.runs import anchor_paths, check_settings
 
     if args.scenario is not None:
-        if not args.scenario.is_file():
+        from hydrohex.parameters.loader import read_toml
+
+        if not args.scenario.exists():
             raise ValueError(f"--scenario {args.scenario}: no such file")
-        try:
-            settings = tomllib.loads(args.scenario.read_text())
-        except tomllib.TOMLDecodeError as exc:
-            raise ValueError(f"{args.scenario}: not valid TOML: {exc}") from None
+        settings = read_toml(args.scenario, "scenario file", ValueError)
         settings = anchor_paths(settings, args.scenario.parent)  # a file beside the scenario
         where = str(args.scenario)
     else:
@@ -441,13 +439,20 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 # ---------------------------------------------------------------------------- analysis
 
+MAX_POSES = 100_000  # the workspace map's poses (a bound on its run time)
+
 def _analyze(args: argparse.Namespace) -> int:
     import numpy as np
 
     from hydrohex.analysis import indi_stability, mimo
     from hydrohex.control.outer import believed_mechanics
     from hydrohex.parameters import load_parameters, pack_mechanics
+    from hydrohex.parameters.plausibility import check_setting
 
+    check_setting("--mass-scale", "mass_scale", args.mass_scale)
+    check_setting("--cog-offset-x", "cog_belief_offset_x_m", args.cog_offset_x)
+    if not 1 <= args.poses <= MAX_POSES:
+        raise ValueError(f"--poses {args.poses}: must be 1 … {MAX_POSES}")
     srs = load_parameters()
     belief = believed_mechanics(srs, mass_scale=args.mass_scale,
                                 cog_offset_m=(args.cog_offset_x, 0.0, 0.0))
@@ -461,8 +466,6 @@ def _analyze(args: argparse.Namespace) -> int:
 
         from hydrohex.mechanics import random_workspace_poses
 
-        if args.poses < 1:
-            raise ValueError(f"--poses {args.poses}: must be at least 1")
         poses = random_workspace_poses(pack_mechanics(srs), srs.stroke, args.poses,
                                        np.random.default_rng(0))
         at_pose = mimo.workspace_map(srs, belief, poses)
@@ -481,6 +484,7 @@ def _analyze(args: argparse.Namespace) -> int:
     else:
         if not (math.isfinite(args.alpha) and args.alpha > 0):
             raise ValueError(f"--alpha {args.alpha}: must be positive (α = Ĝ/G)")
+        check_setting("--alpha", "alpha", args.alpha)
         pole = (args.alpha - 1) / args.alpha
         kp, period = 80.0, 2e-4
         if not indi_stability.is_stable(args.alpha, period, kp=kp):
@@ -504,7 +508,7 @@ def _bode(args: argparse.Namespace) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from hydrohex.analysis.linear import frequency_response, linearise
+    from hydrohex.analysis.linear import frequency_response, linearise, resonance_peak
     from hydrohex.simulation import Scenario
 
     freqs = np.logspace(0, np.log10(2000), 600)
@@ -521,8 +525,10 @@ def _bode(args: argparse.Namespace) -> None:
     path = args.output / f"bode_lines_{args.line}.png"
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    peak = freqs[np.argmax(np.abs(h) * (freqs > 50))]
-    print(f"largest resonance above 50 Hz at {peak:.0f} Hz; wrote {path}")
+    peak = resonance_peak(freqs, h, above_hz=50.0)
+    found = (f"largest resonance above 50 Hz at {peak:.0f} Hz" if peak is not None else
+             "no resonance found above 50 Hz (the magnitude has no peak there)")
+    print(f"{found}; wrote {path}")
 
 
 def _params(args: argparse.Namespace) -> int:

@@ -103,3 +103,27 @@ def frequency_response(lin: LinearPlant, freqs_hz, inputs, outputs) -> np.ndarra
     for k, f in enumerate(freqs):
         out[k] = c @ np.linalg.solve(2j * np.pi * f * eye - lin.a, b)
     return out
+
+
+def resonance_peak(freqs_hz, response, above_hz: float = 0.0,
+                   prominence_db: float = 3.0) -> float | None:
+    """The frequency (Hz) of the highest resonance of ``|response|`` above ``above_hz``,
+    or None when there is none.
+
+    A resonance is a local maximum of the magnitude inside the band — not at either edge,
+    where a monotonic magnitude has its largest value without any resonance — standing at
+    least ``prominence_db`` above the deeper of the minima on either side (a real peak,
+    not numerical ripple).
+    """
+    from scipy.signal import find_peaks
+
+    freqs = np.asarray(freqs_hz, dtype=float)
+    mag = np.abs(np.asarray(response)).reshape(freqs.size, -1)[:, 0]
+    keep = freqs > above_hz
+    if keep.sum() < 3:
+        return None
+    db = 20.0 * np.log10(np.maximum(mag[keep], np.finfo(float).tiny))
+    peaks, _ = find_peaks(db, prominence=prominence_db)
+    if peaks.size == 0:
+        return None
+    return float(freqs[keep][peaks[np.argmax(db[peaks])]])

@@ -15,9 +15,28 @@ from hydrohex.blocks.registry import InnerController, OuterController, register
 from hydrohex.control import force, motion
 
 
+def _below_nyquist(scn, period_key: str, filters: tuple) -> None:
+    """Refuse a loop period too long for one of the loop's discrete low-passes (their
+    cutoff must be below the Nyquist frequency 1/(2 T)), naming the period, the filter
+    and the allowed range, instead of the filter's internal ``cutoff_hz``."""
+    period = getattr(scn, period_key)
+    for setting, cutoff_hz, what in filters:
+        if cutoff_hz is not None and 2.0 * cutoff_hz * period >= 1.0:
+            raise ValueError(
+                f"{period_key} = {period!r}: too long for {what} ({setting} = "
+                f"{cutoff_hz:g} Hz must stay below the Nyquist frequency 1/(2 {period_key}));"
+                f" allowed: {scn.plant_period_s:g} s (plant_period_s) … below "
+                f"{0.5 / cutoff_hz:g} s, or a lower {setting}")
+
+
 def _pack_inner(scn, settings):
     from hydrohex.control.inner import pack_inner
 
+    _below_nyquist(scn, "inner_period_s", (
+        ("indi.filter_hz", scn.indi.filter_hz,
+         "the pressure filter H_t every built-in inner controller carries"),
+        ("pid.filter_hz", scn.pid.filter_hz,
+         "the PID low-pass every built-in inner controller carries")))
     return pack_inner(scn.hydraulic_belief, scn.inner_period_s, scn.indi, scn.cdp, scn.pid,
                       scn.pressure_gain)
 
@@ -26,6 +45,8 @@ def _pack_outer(scn, settings):
     from hydrohex.blocks import resolve_mechanics
     from hydrohex.control.outer import pack_outer
 
+    _below_nyquist(scn, "outer_period_s", (
+        ("outer_filter_hz", scn.indi_motion.filter_hz, "the outer loop's filter H_r"),))
     return pack_outer(scn.belief, resolve_mechanics(scn.controller_mechanics),
                       scn.outer_period_s, scn.kp_n_m, scn.kd_n_s_m, scn.indi_motion,
                       scn.computed_torque)

@@ -9,6 +9,7 @@ Chapter 2 comparison of INDI and CdP (experiment F1) and for the INDI stability 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import xarray as xr
@@ -49,9 +50,20 @@ def simulate_rig(machine: MachineParameters, controller: str = "indi", *,
     ``amplitude`` is the square wave's load pressure as a fraction of P_s − P_t;
     ``belief`` the controller's hydraulic belief (default: the machine's own).
     """
-    if not mass_kg > 0 or not duration_s > 0 or not period_s > 0:
-        raise ValueError(f"mass_kg = {mass_kg!r}, duration_s = {duration_s!r}, period_s = "
-                         f"{period_s!r}: must all be positive")
+    for name, value in (("mass_kg", mass_kg), ("duration_s", duration_s),
+                        ("period_s", period_s), ("frequency_hz", frequency_hz)):
+        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} = {value!r}: must be a positive number")
+    if duration_s < period_s:
+        raise ValueError(f"duration_s = {duration_s!r}: shorter than one period_s = "
+                         f"{period_s!r} (no step to run)")
+    for setting, cutoff_hz in (("indi.filter_hz", (indi or IndiSettings()).filter_hz),
+                               ("pid.filter_hz", (pid or PidSettings()).filter_hz)):
+        if 2.0 * cutoff_hz * period_s >= 1.0:
+            raise ValueError(f"period_s = {period_s!r}: too long for the inner controllers' "
+                             f"low-pass ({setting} = {cutoff_hz:g} Hz must stay below the "
+                             f"Nyquist frequency 1/(2 period_s)); allowed: below "
+                             f"{0.5 / cutoff_hz:g} s")
     spec = blocks.resolve("inner_controller", controller)
     h = plant.pack_hydraulics(machine, valve, line, 1, plant.SupplyProfile())
     belief = belief if belief is not None else HydraulicBelief.from_machine(machine)

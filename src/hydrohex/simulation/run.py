@@ -268,13 +268,15 @@ def assemble(scn: Scenario) -> Assembly:
                               legless=not blocks.resolve_mechanics(scn.controller_mechanics))
     n_outer = n_steps // outer_every + 1
     jt, reference = _reference(scn, np.arange(n_outer) * scn.outer_period_s, ref_mech)
-    pl, x, w, substeps = initial_plant(scn, jt)
-    check_trajectory(jt, scn.machine.stroke, pl.mech)
+    # the reference and the controllers' settings first: a pose outside the stroke or a
+    # period too long for a filter is named as such, before the plant is started on it
+    check_trajectory(jt, scn.machine.stroke, pack_mechanics(scn.machine))
     inner_spec, outer_spec = scn.block("inner_controller"), scn.block("outer_controller")
     outer_params = pack_outer(scn)
     outer_state = outer_spec.make_state(outer_params)
     inner_params = pack_inner(scn)
     inner_state = inner_spec.make_state(inner_params)
+    pl, x, w, substeps = initial_plant(scn, jt)
     inner = sk.ControllerFunctions(inner_spec.init, inner_spec.step)
     outer = sk.ControllerFunctions(outer_spec.init, outer_spec.step)
     if pl.n_actuator_states:
