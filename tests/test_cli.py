@@ -145,6 +145,10 @@ def test_analyze_commands(tmp_path, capsys):
     assert main(["analyze", "bode", "--output", str(tmp_path)]) == 0
     assert "resonance above 50 Hz at 2" in capsys.readouterr().out  # the lines, near 200 Hz
     assert (tmp_path / "bode_lines_modal.png").stat().st_size > 10_000
+    # without the lines the magnitude falls above the oil columns' ~12 Hz: no resonance
+    # there, not "a resonance at 50 Hz" (the band's first bin)
+    assert main(["analyze", "bode", "--line", "none", "--output", str(tmp_path)]) == 0
+    assert "no resonance found above 50 Hz" in capsys.readouterr().out
 
 
 def test_experiment_command_judges_the_findings(tmp_path, capsys):

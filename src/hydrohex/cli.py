@@ -42,6 +42,13 @@ EXAMPLES = {
 }
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser whose usage errors are one line too (the usage is in --help)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def _sub(sub, name: str, text: str) -> argparse.ArgumentParser:
     return sub.add_parser(name, help=text, description=text,
                           epilog=f"example:\n  {EXAMPLES[name]}",
@@ -62,7 +69,7 @@ def _sweep_options(p: argparse.ArgumentParser) -> None:
 def _build_parser() -> argparse.ArgumentParser:
     from hydrohex import trajectories
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="hydrohex",
         description="Simulation and sensor-based control (INDI) of hydraulic hexapods "
                     "(default machine: the SIMONA Research Simulator).")
@@ -371,6 +378,14 @@ def _executor(args):
     return client.get_executor(), client
 
 
+def _not_a_file(out: Path) -> Path:
+    """An output folder (``--output``) that is not an existing file, nor under one."""
+    for path in (out, *out.parents):
+        if path.exists() and not path.is_dir():
+            raise ValueError(f"--output {out}: {path} exists and is not a folder")
+    return out
+
+
 def _workers(args: argparse.Namespace) -> None:
     if getattr(args, "workers", None) is not None and args.workers < 1:
         raise ValueError(f"--workers {args.workers}: must be at least 1")
@@ -390,7 +405,7 @@ def _experiment(args: argparse.Namespace, repetitions: int | None = None) -> int
         if repetitions < 1:
             raise ValueError(f"--repetitions {repetitions}: must be at least 1")
         e = dataclasses.replace(e, repetitions=repetitions)
-    out = args.output or Path("hydrohex-output") / e.key
+    out = _not_a_file(args.output or Path("hydrohex-output") / e.key)
     executor, client = _executor(args)
     try:
         rows = experiments.run_sweep(experiments.tasks_of([e], args.quick), out, executor,
@@ -422,7 +437,7 @@ def _reproduce(args: argparse.Namespace) -> int:
     from hydrohex.report import reproduce as rp
 
     _workers(args)
-    out = args.output or Path("hydrohex-output") / "reproduce"
+    out = _not_a_file(args.output or Path("hydrohex-output") / "reproduce")
     executor, client = _executor(args)
     try:
         summary = rp.reproduce(out, quick=args.quick, executor=executor, workers=args.workers,
@@ -453,6 +468,7 @@ def _analyze(args: argparse.Namespace) -> int:
     check_setting("--cog-offset-x", "cog_belief_offset_x_m", args.cog_offset_x)
     if not 1 <= args.poses <= MAX_POSES:
         raise ValueError(f"--poses {args.poses}: must be 1 … {MAX_POSES}")
+    _not_a_file(args.output)
     srs = load_parameters()
     belief = believed_mechanics(srs, mass_scale=args.mass_scale,
                                 cog_offset_m=(args.cog_offset_x, 0.0, 0.0))

@@ -109,6 +109,8 @@ def _read_table(path: Path, where: str, time_name: str):
     if kind is None:
         raise TrajectoryDataError(f"{where}: unknown file type {path.suffix!r}; valid: "
                                   f"{', '.join(FORMATS)}")
+    if path.is_dir():
+        raise TrajectoryDataError(f"{where}: is a folder, not a trajectory file")
     if not path.is_file():
         raise TrajectoryDataError(f"{where}: no such file")
     try:
@@ -119,6 +121,9 @@ def _read_table(path: Path, where: str, time_name: str):
         if kind == "Parquet":
             return pd.read_parquet(path), {}
         return _read_netcdf(path, time_name)
+    except UnicodeDecodeError as exc:
+        raise TrajectoryDataError(f"{where}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x}"
+                                  "); save the file as UTF-8") from None
     except (ValueError, OSError, ImportError, pd.errors.ParserError,
             pd.errors.EmptyDataError) as exc:
         raise TrajectoryDataError(f"{where}: cannot read as {kind}: {_first_line(exc)}"

@@ -108,7 +108,9 @@ def check_settings(settings: dict, where: str = "scenario") -> dict:
         else:
             ok = _type_ok(SETTINGS[key], value)
         if not ok:
-            raise ValueError(f"{where}: {key} = {value!r}: must be {SETTINGS[key]}")
+            kind = ("a number or six (one per leg)" if key == "spool_bias_m" else
+                    SETTINGS[key])
+            raise ValueError(f"{where}: {key} = {value!r}: must be {kind}")
         check_setting(f"{where}: {key}", key, value)  # plausible scales and offsets
     if "trajectory" in settings:
         _check_trajectory_table(settings, where)
@@ -327,6 +329,7 @@ def execute(settings: dict, machine: MachineParameters | None = None):
     kind = settings.get("kind", "engine")
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r}: unknown; valid: {', '.join(KINDS)}")
+    check_settings(settings, "settings")  # the rig's and the eigenvalues' too
     values, ds = {"engine": _engine, "rig": _rig, "mimo": _mimo}[kind](settings, machine)
     bad = [k for k, v in values.items() if not math.isfinite(v)]
     if bad:

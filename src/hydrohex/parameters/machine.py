@@ -132,6 +132,9 @@ class Stroke:
         return 0.5 * (self.jack_length_min_m + self.jack_length_max_m)
 
 
+_INERTIA_KEYS = ", ".join(f"inertia_{a}_kg_m2" for a in ("xx", "yy", "zz", "xy", "xz", "yz"))
+
+
 @dataclass(frozen=True)
 class Platform:
     """Moving platform (cockpit): mass, inertia about its cog (platform frame), cog position."""
@@ -156,12 +159,12 @@ class Platform:
         principal = np.linalg.eigvalsh(inertia)
         if principal[0] <= 0:
             raise ParameterError(
-                f"[platform] inertia_*_kg_m2: tensor {inertia.tolist()} is not positive "
+                f"[platform] {_INERTIA_KEYS}: tensor {inertia.tolist()} is not positive "
                 f"definite (principal moments {principal.round(3).tolist()})")
         a, b, c = principal
         if a + b < c * (1 - 1e-12):
             raise ParameterError(
-                f"[platform] inertia_*_kg_m2: principal moments {principal.round(3).tolist()} "
+                f"[platform] {_INERTIA_KEYS}: principal moments {principal.round(3).tolist()} "
                 "violate the triangle inequality (no rigid body has them)")
 
     def inertia_tensor(self) -> np.ndarray:
@@ -301,5 +304,6 @@ def _check_hexapod(m: MachineParameters) -> None:
         if not s.jack_length_min_m <= length <= s.jack_length_max_m:
             raise ParameterError(
                 f"[geometry] neutral_height_m = {m.geometry.neutral_height_m!r}: leg {i + 1} "
-                f"is {length:.4f} m at neutral, outside the stroke "
-                f"[{s.jack_length_min_m}, {s.jack_length_max_m}] m")
+                f"is {length:.4f} m at neutral, outside the stroke [stroke] "
+                f"jack_length_min_m … jack_length_max_m = {s.jack_length_min_m} … "
+                f"{s.jack_length_max_m} m")
