@@ -233,3 +233,23 @@ def test_analyze_bode_reports_no_resonance_for_a_falling_magnitude(tmp_path, cap
     assert main(["analyze", "bode", "--line", "none", "--output", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "no resonance found above 50 Hz" in out and "at 50 Hz" not in out
+
+
+@pytest.mark.parametrize(("pose", "error", "message"), [
+    ([5.0, 0, 0, 0, 0, 0], mechanics.TrajectoryError, "above the maximum jack length"),
+    ([0, 0, 0, 0, 0], ValueError, r"pose must be 6 numbers"),
+    ([0, 0, np.nan, 0, 0, 0], ValueError, r"poses must be finite"),
+])
+def test_linearise_names_a_pose_outside_the_stroke_not_the_supply(pose, error, message):
+    from hydrohex.analysis.linear import linearise
+    from hydrohex.simulation import Scenario
+
+    with pytest.raises(error, match=message):
+        linearise(Scenario(actuator="hydraulic"), pose=pose)
+
+
+def test_simulate_refuses_what_is_no_scenario():
+    from hydrohex.simulation import simulate
+
+    with pytest.raises(TypeError, match="scn must be a Scenario, got dict"):
+        simulate({"duration_s": 1.0})

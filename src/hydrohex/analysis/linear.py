@@ -17,7 +17,7 @@ import numpy as np
 
 from hydrohex import trajectories
 from hydrohex.core.integrate import numerical_jacobian
-from hydrohex.mechanics import joint_trajectory
+from hydrohex.mechanics import check_trajectory, joint_trajectory
 from hydrohex.simulation import Scenario
 from hydrohex.simulation import hydraulic_plant as hp
 from hydrohex.simulation.plant import layout_of
@@ -38,7 +38,13 @@ def linearise(scn: Scenario, pose=None) -> LinearPlant:
     """Linearise the hydraulic plant of ``scn`` about equilibrium at ``pose`` (neutral)."""
     if not scn.block("actuator").hydraulic:
         raise ValueError(f"linearise: actuator = {scn.actuator!r}; needs hydraulic legs")
-    pose = np.zeros(6) if pose is None else np.asarray(pose, dtype=float)
+    if pose is None:
+        pose = np.zeros(6)
+    else:
+        pose = np.asarray(pose, dtype=float)
+        if pose.shape != (6,):
+            raise ValueError(f"linearise: pose must be 6 numbers [x, y, z, roll, pitch, yaw], "
+                             f"got shape {pose.shape}")
     traj = trajectories.profile1(lead_in=False, amplitude_m=0.0)
     scn = dataclasses.replace(scn, trajectory=traj, valve="ideal")
     t = np.zeros(1)
@@ -46,6 +52,7 @@ def linearise(scn: Scenario, pose=None) -> LinearPlant:
 
     mech = pack_mechanics(scn.machine, legless=scn.mechanics == "legless")
     jt = joint_trajectory(t, pose[None, :], np.zeros((1, 6)), np.zeros((1, 6)), mech)
+    check_trajectory(jt, scn.machine.stroke, mech)  # a pose outside the stroke, as such
     pl, x0, w, _ = initial_plant(scn, jt)
     engine = engine_of(scn)
     h = pl.hyd

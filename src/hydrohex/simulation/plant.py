@@ -139,7 +139,8 @@ def initial_leg_states(h: hp.HydraulicParams, valve, line, leg_forces: np.ndarra
         if not (h.p_t < p2 and p1 < p_s and h.p_t < p1 and p2 < p_s):
             raise ValueError(
                 f"leg {i + 1}: the initial force {leg_forces[i]:.4g} N needs a load pressure "
-                f"{p_l:.4g} Pa beyond what the supply can give")
+                f"{p_l:.4g} Pa beyond what the supply can give (±{p_s - h.p_t:.4g} Pa, "
+                "P_s − P_t): the initial pose and motion ask more of the actuator than it has")
         x[layout.chambers(i)] = (p1, p2)
         if h.n_line:
             x[layout.line(i, 1)] = line_spec.initial_state(h.lp, p1, h.n_line)

@@ -445,6 +445,8 @@ def simulate(scn: Scenario | None = None, progress: bool = False) -> xr.Dataset:
         If the run diverges (names the block, the leg and the time).
     """
     scn = Scenario() if scn is None else scn
+    if not isinstance(scn, Scenario):
+        raise TypeError(f"simulate: scn must be a Scenario, got {type(scn).__name__}")
     with compile_notice(describe(scn), enabled=progress or sys.stderr.isatty(),
                         note=_cache_note(scn)):
         asm = assemble(scn)  # compiles (or loads) the engine for these blocks
