@@ -171,11 +171,9 @@ def test_random_scenario_settings_build_or_name_a_key(settings_):
             f"{sorted(names)} not in: {text}"
 
 
-@pytest.mark.parametrize("key", [k for k in _scenario_keys()])
+@pytest.mark.parametrize("key", [k for k in _scenario_keys() if k != "profile_kwargs"])
 def test_every_scenario_key_refuses_a_table(key):
     from hydrohex.experiments.runs import check_settings
 
-    if key in ("profile_kwargs",):
-        pytest.skip("a table is its kind")
     with pytest.raises(ValueError, match=key):
         check_settings({key: {"a": 1}})
