@@ -45,6 +45,7 @@ from hydrohex.analysis import metrics
 from hydrohex.control.inner import CdpSettings, HydraulicBelief, IndiSettings
 from hydrohex.control.outer import IndiMotionSettings, believed_mechanics
 from hydrohex.parameters import MachineParameters, load_parameters, pack_mechanics
+from hydrohex.parameters.plausibility import check_setting
 
 KINDS = ("engine", "rig", "mimo")
 
@@ -110,7 +111,10 @@ def check_settings(settings: dict, where: str = "scenario") -> dict:
         else:
             ok = _type_ok(SETTINGS[key], value)
         if not ok:
-            raise ValueError(f"{where}: {key} = {value!r}: must be {SETTINGS[key]}")
+            kind = ("a number or six (one per leg)" if key == "spool_bias_m" else
+                    SETTINGS[key])
+            raise ValueError(f"{where}: {key} = {value!r}: must be {kind}")
+        check_setting(f"{where}: {key}", key, value)  # plausible scales and offsets
     if "trajectory" in settings:
         _check_trajectory_table(settings, where)
     pair = [k for k in ("supply_drop_at_s", "supply_drop_factor") if k in settings]
@@ -120,6 +124,10 @@ def check_settings(settings: dict, where: str = "scenario") -> dict:
                          "supply_drop_at_s to supply_drop_factor × its pressure)")
     if "seed" in settings and not 0 <= settings["seed"] < 2**32:
         raise ValueError(f"{where}: seed = {settings['seed']!r}: must be 0 … 2³² − 1")
+    start, end = settings.get("metrics_start_s"), settings.get("duration_s")
+    if start is not None and end is not None and start >= end:
+        raise ValueError(f"{where}: metrics_start_s = {start!r}: must be before the end of "
+                         f"the run, duration_s = {end!r} (no samples to measure)")
     return settings
 
 
@@ -324,6 +332,7 @@ def execute(settings: dict, machine: MachineParameters | None = None):
     kind = settings.get("kind", "engine")
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r}: unknown; valid: {', '.join(KINDS)}")
+    check_settings(settings, "settings")  # the rig's and the eigenvalues' too
     values, ds = {"engine": _engine, "rig": _rig, "mimo": _mimo}[kind](settings, machine)
     bad = [k for k, v in values.items() if not math.isfinite(v)]
     if bad:
