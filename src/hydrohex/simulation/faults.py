@@ -173,7 +173,7 @@ def pack_faults(faults: tuple[Fault, ...]) -> np.ndarray:
     return np.array(rows).reshape(len(rows), sk.FAULT_SIZE)
 
 
-def supply_profile(faults: tuple[Fault, ...], given, p_s: float, p_t: float):
+def supply_profile(faults: tuple[Fault, ...], given, machine):
     """The supply profile with the supply faults (``given`` the scenario's own, which must
     then be the nominal one: one description of the supply, not two)."""
     from hydrohex.simulation.plant import SupplyProfile
@@ -181,6 +181,10 @@ def supply_profile(faults: tuple[Fault, ...], given, p_s: float, p_t: float):
     supply = [f for f in faults if f.kind in SUPPLY_KINDS]
     if not supply:
         return given
+    if machine.supply is None:
+        raise ValueError(f"faults: {supply[0].describe()}: the machine has no [supply] "
+                         "section")
+    p_s, p_t = machine.supply.supply_pressure_pa, machine.supply.return_pressure_pa
     if len(supply) > 1 or given != SupplyProfile():
         raise ValueError("faults: one supply fault per run, and not beside a supply profile "
                          "(supply_drop_at_s / supply_drop_factor or Scenario.supply)")

@@ -217,9 +217,7 @@ def pack_plant(scn: Scenario, n_sub: int = 1, valve_per_node: int = 1) -> sk.Pla
     stroke = scn.machine.stroke
     actuator = scn.block("actuator")
     if actuator.hydraulic:
-        sup = scn.machine.supply
-        supply = supply_profile(scn.faults, scn.supply, sup.supply_pressure_pa,
-                                sup.return_pressure_pa)
+        supply = supply_profile(scn.faults, scn.supply, scn.machine)
         hyd = plant.pack_hydraulics(scn.machine, scn.valve, scn.line, scn.line_modes, supply)
         n_leg, limit = hyd.n_leg, 10.0 * max(hyd.supply_values)
     else:
