@@ -274,3 +274,20 @@ def test_a_machine_file_without_hydraulics_runs_force_sources_and_names_what_is_
     assert main([*common, "--output", str(tmp_path / "a")]) == 2
     assert "[oil]: missing section" in capsys.readouterr().err
     assert main([*common, "--actuator", "force_source", "--output", str(tmp_path / "b")]) == 0
+
+
+@pytest.mark.parametrize(("raised", "code", "text"), [
+    (TypeError("unsupported operand"), 3, "internal error: TypeError: unsupported operand"),
+    (KeyboardInterrupt(), 130, "hydrohex: interrupted"),
+    (ValueError("first\n  second"), 2, "hydrohex: error: first second"),
+])
+def test_no_traceback_ever_reaches_the_user(monkeypatch, capsys, raised, code, text):
+    import hydrohex.cli as cli
+
+    def fail(args):
+        raise raised
+
+    monkeypatch.setattr(cli, "_params", fail)
+    assert main(["params", "show"]) == code
+    err = capsys.readouterr().err
+    assert text in err and err.count("\n") == 1 and "Traceback" not in err

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -638,8 +639,22 @@ def main(argv: list[str] | None = None) -> int:
         return commands[args.command](args)
     except (ParameterError, BlockError, TrajectoryError, ForwardKinematicsError,
             SimulationError, ValueError, OSError, RuntimeError) as err:
-        print(f"hydrohex: error: {err}", file=sys.stderr)
+        print(f"hydrohex: error: {_one_line(err)}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("hydrohex: interrupted", file=sys.stderr)
+        return 130
+    except Exception as err:  # a bug of ours: still one line, the traceback on request
+        if os.environ.get("HYDROHEX_DEBUG"):
+            raise
+        print(f"hydrohex: internal error: {type(err).__name__}: {_one_line(err)} (a bug in "
+              "hydrohex: please report it; HYDROHEX_DEBUG=1 shows the traceback)",
+              file=sys.stderr)
+        return 3
+
+
+def _one_line(err: BaseException) -> str:
+    return " ".join(str(err).split())
 
 
 if __name__ == "__main__":
