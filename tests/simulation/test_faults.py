@@ -36,11 +36,16 @@ def _after(ds, name, leg):
     return ds[name].values[t >= AT, leg - 1], ds[name].values[t < AT, leg - 1]
 
 
-def test_a_fault_after_the_run_changes_nothing(clean):
-    late = _run({"kind": "sensor_noise", "signal": "pressure", "leg": 1, "at_s": 5.0,
-                 "value": 1e5}, {"kind": "valve_stuck", "leg": 2, "at_s": 5.0})
+def test_nothing_changes_before_a_fault(clean):
+    late = _run({"kind": "sensor_noise", "signal": "pressure", "leg": 1, "at_s": 1.5,
+                 "value": 1e5}, {"kind": "valve_stuck", "leg": 2, "at_s": 1.5})
+    before = clean.time.values < 1.5
     for name in ("pose", "load_pressure", "valve_command", "load_pressure_measured"):
-        np.testing.assert_array_equal(late[name].values, clean[name].values, err_msg=name)
+        np.testing.assert_array_equal(late[name].values[before], clean[name].values[before],
+                                      err_msg=name)
+        assert not np.array_equal(late[name].values, clean[name].values)
+    with pytest.raises(ValueError, match=r"faults\[0\]: at_s = 5: at or after the run's end"):
+        _run({"kind": "valve_stuck", "leg": 2, "at_s": 5.0})
 
 
 def test_stuck_pressure_sensor_holds_its_reading(clean):

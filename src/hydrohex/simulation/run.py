@@ -160,6 +160,9 @@ class Scenario:
             if f.hydraulic_only and not actuator.hydraulic:
                 raise ValueError(f"faults[{k}]: {f.describe()}: needs hydraulic legs, not "
                                  f"{actuator.name!r}")
+            if f.at_s >= self.end_s:
+                raise ValueError(f"faults[{k}]: at_s = {f.at_s:g}: at or after the run's end "
+                                 f"({self.end_s:g} s); the fault would never act")
         object.__setattr__(self, "faults", faults)
         if not isinstance(self.block_settings, dict):
             raise ValueError(f"block_settings = {self.block_settings!r}: must be a table of "
