@@ -170,8 +170,9 @@ def test_time_in_the_end_stops_is_the_longest_legs_not_the_sum():
 
 def test_outputs_are_published_all_or_nothing(tmp_path):
     """A write that fails leaves the folder as the earlier run left it; a successful one
-    replaces the earlier run's files, a stale comparison file included."""
-    from hydrohex import cli
+    replaces the earlier run's files, a stale comparison file included (here a folder
+    written before the manifest: the command's patterns name its files)."""
+    from hydrohex.output_folders import publish
 
     out = tmp_path / "out"
     out.mkdir()
@@ -183,13 +184,15 @@ def test_outputs_are_published_all_or_nothing(tmp_path):
         raise OSError("disk full")
 
     with pytest.raises(OSError, match="disk full"):
-        cli._publish(out, {"run.nc": lambda p: p.write_text("new"), "metrics.csv": broken},
-                     old=("run*.nc", "metrics.csv"))
+        publish(out, "run", {"run.nc": lambda p: p.write_text("new"), "metrics.csv": broken},
+                legacy=("run*.nc", "metrics.csv"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging left
     assert sorted(p.name for p in out.iterdir()) == ["notes.txt", "run.nc", "run_indi.nc"]
     assert (out / "run.nc").read_text() == "earlier"
-    cli._publish(out, {"run.nc": lambda p: p.write_text("new"),
-                       "metrics.csv": lambda p: p.write_text("m")}, old=("run*.nc",))
-    assert sorted(p.name for p in out.iterdir()) == ["metrics.csv", "notes.txt", "run.nc"]
+    publish(out, "run", {"run.nc": lambda p: p.write_text("new"),
+                         "metrics.csv": lambda p: p.write_text("m")}, legacy=("run*.nc",))
+    assert sorted(p.name for p in out.iterdir() if p.name[0] != ".") == [
+        "metrics.csv", "notes.txt", "run.nc"]
     assert (out / "run.nc").read_text() == "new"
 
 

@@ -14,6 +14,7 @@ import tomllib
 from pathlib import Path
 
 from hydrohex import blocks
+from hydrohex.output_folders import publish
 
 FLAGSHIP = {"profile": "profile2_roll_pitch", "actuator": "hydraulic",
             "inner_controller": "indi", "outer_controller": "indi",
@@ -322,38 +323,10 @@ def _run(args: argparse.Namespace) -> int:
     files["tracking_errors.png"] = lambda path: tracking_error_figure(ds, mech, path)
     files["metrics.csv"] = lambda path: pd.DataFrame(
         {n: results[n][1] for n in outers}).to_csv(path)
-    _publish(out, files, old=("run*.nc", "tracking_errors.png", "metrics.csv"))
+    publish(out, "run", files, legacy=("run*.nc", "tracking_errors.png", "metrics.csv"))
     console.print(f"wrote {out / 'run.nc'}, {out / 'tracking_errors.png'} and "
                   f"{out / 'metrics.csv'} (output folder: {out})")
     return 0
-
-
-def _publish(out: Path, files: dict, old: tuple[str, ...]) -> None:
-    """Write ``files`` (name → writer of a path) into ``out`` all or nothing: into a
-    staging folder first, then — every file written — the earlier run's files (``old``
-    patterns) removed and the new ones moved in. A failure leaves ``out`` as it was (and
-    no new empty folder)."""
-    import os
-    import shutil
-    import tempfile
-
-    created = not out.exists()
-    out.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=".staging-", dir=out))
-    try:
-        for name, write in files.items():
-            write(stage / name)
-        for pattern in old:
-            for path in out.glob(pattern):
-                path.unlink()
-        for name in files:
-            os.replace(stage / name, out / name)
-    except BaseException:
-        if created:
-            shutil.rmtree(out, ignore_errors=True)
-        raise
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
 
 
 # ---------------------------------------------------------------------------- sweeps
@@ -384,6 +357,7 @@ def _experiment(args: argparse.Namespace, repetitions: int | None = None) -> int
     from rich.console import Console
 
     from hydrohex import experiments
+    from hydrohex.experiments.sweep import staging, task_files
     from hydrohex.report import reproduce as rp
 
     e = experiments.get(args.key)
@@ -393,11 +367,29 @@ def _experiment(args: argparse.Namespace, repetitions: int | None = None) -> int
             raise ValueError(f"--repetitions {repetitions}: must be at least 1")
         e = dataclasses.replace(e, repetitions=repetitions)
     out = args.output or Path("hydrohex-output") / e.key
+    tasks = experiments.tasks_of([e], args.quick)
+    with staging(out, f"sweep {e.key}", tasks, resume=args.resume, legacy=(
+            f"runs/{e.key}__*", f"figures/{e.key}.png", "metrics.parquet")) as stage:
+        _sweep_summary(args, e, tasks, stage.path, repetitions)
+        fig = rp.figure(e, stage.path)
+        stage.publish([*task_files(tasks, stage.path), "metrics.parquet",
+                       *([f"figures/{fig.name}"] if fig else [])])
+    Console().print(f"wrote {out / 'metrics.parquet'}"
+                    + (f" and {out / 'figures' / fig.name}" if fig else ""))
+    return 0
+
+
+def _sweep_summary(args, e, tasks, folder: Path, repetitions: int | None) -> None:
+    """Run the sweep into ``folder`` and print its table and verdicts."""
+    from rich.console import Console
+
+    from hydrohex import experiments
+    from hydrohex.report import reproduce as rp
+
     executor, client = _executor(args)
     try:
-        rows = experiments.run_sweep(experiments.tasks_of([e], args.quick), out, executor,
-                                     workers=args.workers, resume=args.resume,
-                                     progress=not args.no_progress)
+        rows = experiments.run_sweep(tasks, folder, executor, workers=args.workers,
+                                     resume=args.resume, progress=not args.no_progress)
     finally:
         if client is not None:
             client.close()
@@ -413,9 +405,6 @@ def _experiment(args: argparse.Namespace, repetitions: int | None = None) -> int
     for v in rp.verdicts(e, table):
         console.print(f"  thesis: {v['thesis']}\n    ours: {v['ours']} — {v['criterion']}: "
                       f"[bold]{rp.verdict_text(v['holds'])}[/]")
-    fig = rp.figure(e, out)
-    console.print(f"wrote {out / 'metrics.parquet'}" + (f" and {fig}" if fig else ""))
-    return 0
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -467,12 +456,12 @@ def _analyze(args: argparse.Namespace) -> int:
                                        np.random.default_rng(0))
         at_pose = mimo.workspace_map(srs, belief, poses)
         neutral = mimo.workspace_map(srs, belief, poses, constant_at_neutral=True)
-        args.output.mkdir(parents=True, exist_ok=True)
+        frame = pd.DataFrame(np.column_stack([poses, at_pose, neutral]),
+                             columns=["x_m", "y_m", "z_m", "roll_rad", "pitch_rad", "yaw_rad",
+                                      "min_lambda_at_pose", "min_lambda_constant_at_neutral"])
+        publish(args.output, "analyze map",
+                {"eigenvalue_map.csv": lambda p: frame.to_csv(p, index=False)})
         path = args.output / "eigenvalue_map.csv"
-        pd.DataFrame(np.column_stack([poses, at_pose, neutral]),
-                     columns=["x_m", "y_m", "z_m", "roll_rad", "pitch_rad", "yaw_rad",
-                              "min_lambda_at_pose", "min_lambda_constant_at_neutral"]
-                     ).to_csv(path, index=False)
         print(f"smallest eigenvalue over {len(poses)} workspace poses: Ĝ at the pose "
               f"{at_pose.min():.3f}, Ĝ constant at neutral {neutral.min():.3f} (stable if > "
               f"0.5); wrote {path}")
@@ -517,10 +506,12 @@ def _bode(args: argparse.Namespace) -> None:
     phase.set_ylabel("phase (deg)")
     phase.set_xlabel("frequency (Hz)")
     mag.set_title(f"spool position to load pressure, leg 1, lines {args.line} (thesis Fig. 4.6)")
-    args.output.mkdir(parents=True, exist_ok=True)
     path = args.output / f"bode_lines_{args.line}.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    try:
+        publish(args.output, f"analyze bode {args.line}",
+                {path.name: lambda p: fig.savefig(p, dpi=110)})
+    finally:
+        plt.close(fig)
     peak = freqs[np.argmax(np.abs(h) * (freqs > 50))]
     print(f"largest resonance above 50 Hz at {peak:.0f} Hz; wrote {path}")
 

@@ -10,6 +10,10 @@ and a row that does not match it, cannot be read, names another run or lost its 
 file is run again (and said so). The executor is a local process pool by default, whose
 workers end with the sweep's process even when it is killed; a ``dask.distributed`` client
 (``Client(...).get_executor()``) runs the same tasks on a cluster.
+
+``run_sweep`` writes where it is told. The commands (``hydrohex experiment``, ``sweep``,
+``reproduce``) run it in the staging folder of :func:`staging` and publish the rows with
+the summary once it is written, all or nothing (:mod:`hydrohex.output_folders`).
 """
 
 from __future__ import annotations
@@ -28,6 +32,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
+
+from hydrohex.output_folders import Staging, atomic_write
 
 STORE_PERIOD_S = 5e-3  # the stored signals' sample period
 STORE_TAIL_S = 1.0  # runs recorded faster than 1 kHz keep only their last second, unthinned
@@ -101,14 +107,21 @@ def tasks_of(experiments: Iterable, quick: bool = False) -> list[Task]:
     return tasks
 
 
-def _atomic(path: Path, write) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+def task_files(tasks: Iterable[Task], out_dir: str | Path | None = None) -> list[str]:
+    """The names (relative to a sweep's folder) of the tasks' rows and signals: all that
+    may be written, or those ``out_dir`` holds."""
+    names = [f"runs/{t.run_id}{suffix}" for t in tasks for suffix in (".parquet", ".nc")]
+    return names if out_dir is None else [n for n in names if (Path(out_dir) / n).is_file()]
+
+
+def staging(out_dir: str | Path, command: str, tasks: list[Task], *, resume: bool = False,
+            legacy: Iterable[str] = ()) -> Staging:
+    """The staging folder of a sweep of ``tasks`` for the output folder ``out_dir``
+    (:class:`~hydrohex.output_folders.Staging`): run :func:`run_sweep` into its ``path``,
+    write the summary there, then ``publish``. Its rows are kept when the sweep fails
+    after finishing runs, and ``resume`` reuses them and the rows ``out_dir`` holds."""
+    return Staging(out_dir, command, partial=True, resume=resume, seed=task_files(tasks),
+                   legacy=legacy)
 
 
 def _store(ds, path: Path) -> None:
@@ -119,7 +132,7 @@ def _store(ds, path: Path) -> None:
     else:
         ds = ds.isel(time=slice(None, None, max(1, round(STORE_PERIOD_S / period))))
     ds.attrs = {k: v for k, v in ds.attrs.items() if isinstance(v, str | int | float)}
-    _atomic(path, lambda p: ds.to_netcdf(p))
+    atomic_write(path, lambda p: ds.to_netcdf(p))
 
 
 def run_task(task: Task, out_dir: str) -> dict:
@@ -128,6 +141,7 @@ def run_task(task: Task, out_dir: str) -> dict:
     from hydrohex.experiments.runs import execute
 
     runs = Path(out_dir) / "runs"
+    runs.mkdir(parents=True, exist_ok=True)
     row = {"experiment": task.experiment, "level": task.level,
            "repetition": task.repetition, "run_id": task.run_id, "digest": task.digest,
            "signals": False, "pid": os.getpid()}
@@ -143,7 +157,7 @@ def run_task(task: Task, out_dir: str) -> dict:
         row.update(status="failed", error=f"{type(exc).__name__}: {exc} ({last.name})")
     row["wall_s"] = time.perf_counter() - start
     frame = pd.DataFrame([row])
-    _atomic(runs / f"{task.run_id}.parquet", lambda p: frame.to_parquet(p, index=False))
+    atomic_write(runs / f"{task.run_id}.parquet", lambda p: frame.to_parquet(p, index=False))
     return row
 
 
@@ -186,8 +200,7 @@ def run_sweep(tasks: list[Task], out_dir: str | Path, executor: Executor | None 
     """Run ``tasks`` (skipping those already done with ``resume``) and return their table,
     also written to ``out_dir/metrics.parquet``."""
     out = Path(out_dir)
-    runs = out / "runs"
-    runs.mkdir(parents=True, exist_ok=True)
+    runs = out / "runs"  # made by the first run: a sweep failing before it leaves none
     state = {t.run_id: _stored(t, runs) if resume else "missing" for t in tasks}
     redo = {why: sum(v == why for v in state.values()) for why in ("stale", "unreadable")}
     if any(redo.values()):
@@ -212,7 +225,8 @@ def run_sweep(tasks: list[Task], out_dir: str | Path, executor: Executor | None 
         if own:
             executor.shutdown()
     table = read_table(out, tasks)
-    _atomic(out / "metrics.parquet", lambda p: table.to_parquet(p, index=False))
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write(out / "metrics.parquet", lambda p: table.to_parquet(p, index=False))
     return table
 
 

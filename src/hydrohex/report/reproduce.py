@@ -4,7 +4,7 @@ Runs the tasks of every experiment (:mod:`hydrohex.experiments`) as one sweep, t
 ``report.md`` and a self-contained ``report.html`` (figures inlined) with, per experiment,
 the metrics of every level, a figure where the thesis has one, and the table "thesis's
 figure | our figure | same finding?". Every verdict is a finding's criterion evaluated on
-the measured metrics.
+the measured metrics. The folder is written all or nothing (:func:`reproduce`).
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from hydrohex.experiments import EXPERIMENTS, Experiment, read_table, run_sweep, tasks_of
+from hydrohex.experiments.sweep import staging, task_files
 
 
 def level_table(rows: pd.DataFrame, experiment: Experiment) -> pd.DataFrame:
@@ -157,24 +158,37 @@ def _html(sections, summary, quick, minutes) -> str:
             f"</title><style>{style}</style></head><body>{''.join(body)}</body></html>\n")
 
 
+#: the files of a report folder written before the folder's manifest
+LEGACY = ("runs/*.parquet", "runs/*.nc", "figures/*.png", "metrics.parquet", "report.md",
+          "report.html")
+
+
 def reproduce(out_dir: str | Path, *, quick: bool = False, keys=None, executor=None,
               workers: int | None = None, resume: bool = False,
               progress: bool = True) -> list[dict]:
-    """Run the experiments ``keys`` (default: all), write the reports; returns the verdicts."""
-    out = Path(out_dir)
+    """Run the experiments ``keys`` (default: all), write the reports; returns the verdicts.
+
+    ``out_dir`` is written all or nothing (:mod:`hydrohex.output_folders`): the runs, the
+    table, the figures and the reports are published together once all are written,
+    replacing the earlier report's files (those of experiments no longer run included); a
+    failure leaves the folder as it was, the finished runs kept beside it for ``resume``."""
     experiments = [EXPERIMENTS[k] for k in (keys or EXPERIMENTS)]
+    tasks = tasks_of(experiments, quick)
     start = time.perf_counter()
-    run_sweep(tasks_of(experiments, quick), out, executor, workers=workers, resume=resume,
-              progress=progress)
-    rows = read_table(out, tasks_of(experiments, quick))
-    sections, summary = [], []
-    for e in experiments:
-        table = level_table(rows, e)
-        sections.append((e, table, figure(e, out)))
-        summary += verdicts(e, table)
-    minutes = (time.perf_counter() - start) / 60
-    (out / "report.md").write_text(_markdown(sections, summary, quick, minutes))
-    (out / "report.html").write_text(_html(sections, summary, quick, minutes))
+    with staging(out_dir, "reproduce", tasks, resume=resume, legacy=LEGACY) as stage:
+        out = stage.path
+        run_sweep(tasks, out, executor, workers=workers, resume=resume, progress=progress)
+        rows = read_table(out, tasks)
+        sections, summary = [], []
+        for e in experiments:
+            table = level_table(rows, e)
+            sections.append((e, table, figure(e, out)))
+            summary += verdicts(e, table)
+        minutes = (time.perf_counter() - start) / 60
+        (out / "report.md").write_text(_markdown(sections, summary, quick, minutes))
+        (out / "report.html").write_text(_html(sections, summary, quick, minutes))
+        stage.publish([*task_files(tasks, out), "metrics.parquet", "report.md", "report.html",
+                       *(f"figures/{fig.name}" for _, _, fig in sections if fig is not None)])
     return summary
 
 
