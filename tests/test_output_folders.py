@@ -10,6 +10,11 @@ included) and keeps the user's own. The sweep commands run in this process on fa
 
 from __future__ import annotations
 
+import os
+import signal
+import subprocess
+import sys
+import time
 from concurrent.futures import Executor, Future
 
 import numpy as np
@@ -355,8 +360,6 @@ def test_a_command_replaces_only_its_own_files(tmp_path):
 
 
 def test_ctrl_c_while_the_files_move_in_comes_after_they_all_moved(tmp_path, monkeypatch):
-    import os
-    import signal
 
     from hydrohex.output_folders import publish
 
@@ -377,8 +380,6 @@ def test_ctrl_c_while_the_files_move_in_comes_after_they_all_moved(tmp_path, mon
 
 def test_staging_inside_a_folder_whose_parent_cannot_take_it(tmp_path, monkeypatch):
     """Parent not writable (or another file system): staged inside, hidden, removed."""
-    import os
-
     from hydrohex.output_folders import publish
 
     out = tmp_path / "out"
@@ -402,3 +403,35 @@ def test_staging_inside_a_folder_whose_parent_cannot_take_it(tmp_path, monkeypat
     assert _names(out) == {"a.txt", "mine.txt"}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
     assert not [p for p in out.iterdir() if "staging" in p.name]
+
+
+@pytest.mark.skipif(not hasattr(os, "killpg"), reason="process groups: POSIX")
+def test_ctrl_c_ends_a_sweep_soon_and_leaves_its_folder_as_it_was(tmp_path):
+    """A real Ctrl-C (SIGINT to the sweep's process group, its pool's workers included):
+    the sweep ends after the runs in flight, not after every queued run (8000 here), its
+    finished runs kept beside the output folder, the folder untouched."""
+    out = tmp_path / "sw"
+    out.mkdir()
+    (out / "notes.txt").write_text("the user's")
+    before = _snapshot(out)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "hydrohex.cli", "sweep", "S4", "--repetitions", "2000",
+         "--workers", "1", "--no-progress", "--output", str(out)],
+        start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    runs = tmp_path / ".sw.sweep-S4.partial" / "runs"
+    deadline = time.monotonic() + 300
+    while len(list(runs.glob("*.parquet"))) < 2:
+        assert proc.poll() is None and time.monotonic() < deadline, "sweep ended too early"
+        time.sleep(0.1)
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        err = proc.communicate(timeout=60)[1].decode()
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        pytest.fail("the sweep went on after Ctrl-C")
+    assert proc.returncode != 0 and "KeyboardInterrupt" in err
+    assert f"the finished runs are kept in {runs.parent}" in err
+    assert 2 <= len(list(runs.glob("*.parquet"))) < 8000
+    assert _snapshot(out) == before

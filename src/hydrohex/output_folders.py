@@ -36,6 +36,7 @@ import shutil
 import signal
 import sys
 import tempfile
+import threading
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path, PurePosixPath
 
@@ -246,12 +247,23 @@ def _read_manifest(folder: Path) -> dict[str, list[str]]:
 
 @contextlib.contextmanager
 def _uninterrupted():
-    """Ctrl-C and SIGTERM held (delivered when the block ends)."""
-    if not hasattr(signal, "pthread_sigmask"):
+    """Ctrl-C and SIGTERM held (handed to their handlers when the block ends). Python runs
+    signal handlers in the main thread only, whichever thread the signal reached, so a
+    handler of its own holds them even with other threads (a pool's, pyarrow's) about."""
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    caught: list[int] = []
+    held = {s: signal.signal(s, lambda signum, frame: caught.append(signum))
+            for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        for s, handler in held.items():
+            signal.signal(s, handler)
+        if caught:
+            handler = held[caught[0]]
+            if callable(handler):
+                handler(caught[0], None)  # SIGINT: KeyboardInterrupt
+            elif handler == signal.SIG_DFL:
+                os.kill(os.getpid(), caught[0])

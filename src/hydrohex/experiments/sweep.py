@@ -222,8 +222,8 @@ def run_sweep(tasks: list[Task], out_dir: str | Path, executor: Executor | None 
     try:
         _drive(executor, pending, str(out), len(tasks) - len(pending), len(tasks), progress)
     finally:
-        if own:
-            executor.shutdown()
+        if own:  # an interrupted sweep (Ctrl-C) ends after the runs in flight
+            executor.shutdown(cancel_futures=True)
     table = read_table(out, tasks)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write(out / "metrics.parquet", lambda p: table.to_parquet(p, index=False))
