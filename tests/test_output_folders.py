@@ -201,6 +201,20 @@ def test_a_sweep_that_fails_before_its_first_row_leaves_no_folder(tmp_path, fake
     assert list(tmp_path.iterdir()) == []
 
 
+def test_run_sweep_failing_before_its_first_row_leaves_no_folder(tmp_path):
+    """The library's sweep (which writes where it is told, as it goes) too."""
+    from hydrohex.experiments import Task, run_sweep
+
+    class Interrupted(Executor):
+        def submit(self, fn, /, *args, **kwargs):
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep([Task("X", "a", 0, {"kind": "rig"})], tmp_path / "new" / "sw",
+                  Interrupted(), progress=False)
+    assert list(tmp_path.iterdir()) == []
+
+
 REPRODUCE = ["reproduce", "--no-progress", "--output"]
 
 

@@ -18,6 +18,7 @@ the summary once it is written, all or nothing (:mod:`hydrohex.output_folders`).
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import json
@@ -141,7 +142,6 @@ def run_task(task: Task, out_dir: str) -> dict:
     from hydrohex.experiments.runs import execute
 
     runs = Path(out_dir) / "runs"
-    runs.mkdir(parents=True, exist_ok=True)
     row = {"experiment": task.experiment, "level": task.level,
            "repetition": task.repetition, "run_id": task.run_id, "digest": task.digest,
            "signals": False, "pid": os.getpid()}
@@ -200,7 +200,23 @@ def run_sweep(tasks: list[Task], out_dir: str | Path, executor: Executor | None 
     """Run ``tasks`` (skipping those already done with ``resume``) and return their table,
     also written to ``out_dir/metrics.parquet``."""
     out = Path(out_dir)
-    runs = out / "runs"  # made by the first run: a sweep failing before it leaves none
+    runs = out / "runs"
+    made = [p for p in (runs, *runs.parents) if not p.exists()]  # the innermost first
+    runs.mkdir(parents=True, exist_ok=True)
+    try:
+        _run_pending(tasks, out, executor, workers, resume, progress)
+    except BaseException:
+        for folder in made:  # a sweep failing before its first row leaves no empty folder
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        raise
+    table = read_table(out, tasks)
+    atomic_write(out / "metrics.parquet", lambda p: table.to_parquet(p, index=False))
+    return table
+
+
+def _run_pending(tasks, out: Path, executor, workers, resume, progress) -> None:
+    runs = out / "runs"
     state = {t.run_id: _stored(t, runs) if resume else "missing" for t in tasks}
     redo = {why: sum(v == why for v in state.values()) for why in ("stale", "unreadable")}
     if any(redo.values()):
@@ -224,10 +240,6 @@ def run_sweep(tasks: list[Task], out_dir: str | Path, executor: Executor | None 
     finally:
         if own:  # an interrupted sweep (Ctrl-C) ends after the runs in flight
             executor.shutdown(cancel_futures=True)
-    table = read_table(out, tasks)
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write(out / "metrics.parquet", lambda p: table.to_parquet(p, index=False))
-    return table
 
 
 def _end_with_parent(parent: int) -> None:
