@@ -112,8 +112,7 @@ def test_a_failed_experiment_leaves_its_folder_as_it_was(tmp_path, fake_runs, mo
 
     # Ctrl-C in the second run
     fake_runs.calls, fake_runs.fail_at = 0, 2
-    with pytest.raises(KeyboardInterrupt):
-        main([*EXPERIMENT, str(out)])
+    assert main([*EXPERIMENT, str(out)]) == 130  # Ctrl-C: one line, exit 130
     assert _snapshot(out) == before
 
     # a success with a level fewer: the command's earlier files all replaced, the dropped
@@ -137,8 +136,7 @@ def test_a_failed_experiment_creates_no_folder_and_keeps_its_runs_for_resume(
         tmp_path, fake_runs, monkeypatch, capsys):
     out = tmp_path / "new" / "out"
     fake_runs.fail_at = 1  # Ctrl-C in the first run: nothing to keep
-    with pytest.raises(KeyboardInterrupt):
-        main([*EXPERIMENT, str(out)])
+    assert main([*EXPERIMENT, str(out)]) == 130  # Ctrl-C: one line, exit 130
     assert list(tmp_path.iterdir()) == []
 
     # the figure fails after every run finished: no output folder, the runs kept beside
@@ -196,8 +194,7 @@ def test_a_failed_sweep_summary_leaves_the_previous_summary(tmp_path, fake_runs,
 
 def test_a_sweep_that_fails_before_its_first_row_leaves_no_folder(tmp_path, fake_runs):
     fake_runs.fail_at = 1
-    with pytest.raises(KeyboardInterrupt):
-        main([*SWEEP, str(tmp_path / "sw")])
+    assert main([*SWEEP, str(tmp_path / "sw")]) == 130  # Ctrl-C: one line, exit 130
     assert list(tmp_path.iterdir()) == []
 
 
@@ -235,8 +232,7 @@ def test_a_failed_reproduce_leaves_its_folder_as_it_was(tmp_path, fake_runs, mon
     assert "disk full" in capsys.readouterr().err
     assert _snapshot(out) == before
     fake_runs.fail_at = fake_runs.calls + 2  # Ctrl-C in the second run
-    with pytest.raises(KeyboardInterrupt):
-        main([*REPRODUCE, str(out)])
+    assert main([*REPRODUCE, str(out)]) == 130  # Ctrl-C: one line, exit 130
     assert _snapshot(out) == before
 
     # without T2: its figure and runs leave with the old report
@@ -445,7 +441,7 @@ def test_ctrl_c_ends_a_sweep_soon_and_leaves_its_folder_as_it_was(tmp_path):
         os.killpg(proc.pid, signal.SIGKILL)
         proc.communicate()
         pytest.fail("the sweep went on after Ctrl-C")
-    assert proc.returncode != 0 and "KeyboardInterrupt" in err
+    assert proc.returncode == 130 and "hydrohex: interrupted" in err
     assert f"the finished runs are kept in {runs.parent}" in err
     assert 2 <= len(list(runs.glob("*.parquet"))) < 8000
     assert _snapshot(out) == before
