@@ -62,7 +62,7 @@ def test_a_growing_oscillation_is_reported():
     ds = _synthetic(_on_leg(4, lambda t: 1e-4 * SCALE * np.exp(4 * t)
                             * np.sin(2 * np.pi * 50.5 * t)))
     cols, warnings = health.assess(ds, SCALE)
-    assert cols["limit_cycle_growth"] == pytest.approx(math.exp(4 * 0.75), rel=0.1)
+    assert cols["limit_cycle_growth"] == pytest.approx(math.exp(4), rel=0.1)  # per second
     assert any("oscillation" in w for w in warnings)
 
 

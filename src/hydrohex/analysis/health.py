@@ -18,8 +18,9 @@ Thresholds (each a property of the run, not of one experiment):
   ≥ :data:`OSCILLATION_WARN` = 2 % (ten times the thesis's nominal INDI force-tracking
   RMS of 0.2–0.35 %, Fig. 4.10) that the reference does not contain (the error's line at
   least twice the reference's at that frequency): a limit cycle. The same band's RMS
-  growing by more than ×2 from the window's first to its last quarter, to ≥ 1 %, is a
-  growing oscillation.
+  (a zero-phase high-pass) growing by more than ×2 per second from the window's first to
+  its last quarter, to ≥ 1 %, is a growing oscillation (``limit_cycle_growth``: the
+  factor per second).
 - end-stop contact, cavitation, supply below return and a supervisor trip are warned
   whenever they happen.
 """
@@ -44,6 +45,19 @@ COLUMNS = ("health_warnings", "end_stop_legs", "end_stop_first_s", "end_stop_fir
            "supply_below_return_s", "valve_saturation_share_max", "limit_cycle_hz",
            "limit_cycle_amplitude", "limit_cycle_growth", "supervisor_trip_s",
            "supervisor_reason")
+
+
+def _high_pass(x: np.ndarray, width: int) -> np.ndarray:
+    """``x`` less its centred moving average over ``width`` samples applied twice (a
+    triangular window whose first zero is at 1/(width T)); the samples where the window
+    fits (``2 (width − 1)`` fewer)."""
+    low, lag = x, 0
+    for _ in range(2):
+        c = np.cumsum(np.vstack([np.zeros((1, low.shape[1])), low]), axis=0)
+        low = (c[width:] - c[:-width]) / width
+        lag += (width - 1) / 2
+    start = round(lag)
+    return x[start:start + low.shape[0]] - low
 
 
 def _oscillation(t: np.ndarray, error: np.ndarray, reference: np.ndarray) -> dict:
@@ -75,15 +89,15 @@ def _oscillation(t: np.ndarray, error: np.ndarray, reference: np.ndarray) -> dic
     if own[k, leg] > 0:
         out["limit_cycle_hz"] = float(freqs[k])
         out["limit_cycle_amplitude"] = float(own[k, leg])
-    # growth of the band's RMS over the window, first vs last quarter (a zero-phase
-    # high-pass: FFT masking would wrap the growing end onto the start)
-    from scipy.signal import butter, sosfiltfilt
-
-    high = sosfiltfilt(butter(4, OSCILLATION_MIN_HZ, "highpass", fs=1.0 / period,
-                              output="sos"), e, axis=0)
-    q = n // 4
+    # growth of the band's RMS over the window, first vs last quarter of a zero-phase
+    # high-pass (FFT masking would wrap the growing end onto the start; scipy.signal would
+    # cost every run 0.75 s of import)
+    high = _high_pass(e, max(2, round(1.0 / (OSCILLATION_MIN_HZ * period))))
+    q = high.shape[0] // 4
     first, last = np.sqrt(np.mean(high[:q] ** 2)), np.sqrt(np.mean(high[-q:] ** 2))
-    out["limit_cycle_growth"] = float(last / first) if first > 0 else math.nan
+    spacing = (high.shape[0] - q) * period  # between the two quarters' centres
+    out["limit_cycle_growth"] = float((last / first) ** (1.0 / spacing)) if first > 0 \
+        else math.nan
     out["_band_rms_last"] = float(last)
     return out
 
@@ -161,8 +175,8 @@ def assess(ds, force_scale_n: float, trip: dict | None = None,
                             f"of {osc['limit_cycle_amplitude']:.1%} of A_p P_s in the "
                             "force error at the end of the run")
         elif osc["limit_cycle_growth"] > GROWTH_WARN and last >= OSCILLATION_WARN / 2:
-            warnings.append(f"oscillation: growing ×{osc['limit_cycle_growth']:.1f} over "
-                            "the last second (force error above "
+            warnings.append(f"oscillation: growing ×{osc['limit_cycle_growth']:.1f} per "
+                            "second at the end of the run (force error above "
                             f"{OSCILLATION_MIN_HZ:g} Hz)")
     if trip is not None:
         cols.update(supervisor_trip_s=trip["time_s"], supervisor_reason=trip["reason"])
