@@ -91,9 +91,10 @@ class SafetySettings:
     1 m/s per unit command a 5 rad/s position loop: 10 and 20 1/m set the lightly damped
     oil spring of the legs into a 10–12 Hz oscillation of ±40 kN without pressure
     feedback) and dynamic pressure feedback 0.5 (command per P_s of P_L above its 50 ms
-    low-pass), which damps the oil spring: measured in
-    ``tests/simulation/test_supervisor.py``, a dropped-out leg sensor settles with leg-force
-    fluctuations of ~40 N at 5 1/m (~250 N at 10 1/m, 40 kN without the feedback).
+    low-pass), which damps the oil spring. Measured (a length sensor dropped out on the
+    heave sine, leg-force std 1.7–2.7 s after the trip): 40 N at 5 1/m with the feedback,
+    250 N at 10 1/m, 30–40 kN at 10 or 20 1/m without it;
+    ``tests/simulation/test_supervisor.py`` requires < 2 kN once settled for every fault.
     """
 
     supply_trip_fraction: float = 0.5
