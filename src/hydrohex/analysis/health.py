@@ -94,6 +94,8 @@ def _oscillation(t: np.ndarray, error: np.ndarray, reference: np.ndarray) -> dic
     # cost every run 0.75 s of import)
     high = _high_pass(e, max(2, round(1.0 / (OSCILLATION_MIN_HZ * period))))
     q = high.shape[0] // 4
+    if q < 16:  # a window too short for the high-pass: no growth to speak of
+        return out
     first, last = np.sqrt(np.mean(high[:q] ** 2)), np.sqrt(np.mean(high[-q:] ** 2))
     spacing = (high.shape[0] - q) * period  # between the two quarters' centres
     out["limit_cycle_growth"] = float((last / first) ** (1.0 / spacing)) if first > 0 \
