@@ -395,7 +395,7 @@ def _executor(args):
     try:
         from distributed import Client
     except ImportError:
-        raise ValueError("--scheduler needs dask.distributed (pip install 'dask[distributed]')"
+        raise ValueError("--scheduler needs dask.distributed: pip install 'hydrohex[cluster]'"
                          ) from None
     try:
         client = Client(args.scheduler, timeout=10)
