@@ -5,7 +5,7 @@ SRS (second-order valves, one-mode lines, sensor noise) with the INDI inner forc
 under the INDI outer loop (dual INDI) and under feedforward + PD, each with the
 controllers believing a platform mass of 0.7, 1.0 and 1.5 × the true one
 (:func:`hydrohex.control.outer.believed_mechanics`). Prints the RMS z error
-(pose − pose_ref, after the first seconds) and plots it against the believed mass.
+(position − position_ref, after the first seconds) and plots it against the believed mass.
 
     uv run python examples/dual_indi_mass_mismatch.py [--duration 20] [--output fig.png]
 """
@@ -44,7 +44,7 @@ def main(argv: list[str] | None = None) -> dict:
                                    trajectory=heave, duration_s=args.duration,
                                    actuator="hydraulic", inner_controller="indi",
                                    outer_controller=outer))
-            e = (ds.pose - ds.pose_ref).isel(dof=2).sel(time=slice(start, None)).values
+            e = (ds.position - ds.position_ref).sel(axis="z", time=slice(start, None)).values
             errors[outer, k] = float(np.sqrt(np.mean(e ** 2)))
             print(f"{label:16s} believed mass × {k:.1f}: RMS z error "
                   f"{1e3 * errors[outer, k]:.3f} mm")

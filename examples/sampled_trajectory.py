@@ -24,7 +24,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from hydrohex.simulation import Scenario, simulate
+from hydrohex.simulation import Scenario, pose_values, simulate
 from hydrohex.trajectories import load_trajectory
 
 SAMPLE_RATE_HZ = 100.0
@@ -75,10 +75,11 @@ def main(argv: list[str] | None = None) -> dict:
     ds = simulate(Scenario(trajectory=traj, duration_s=args.duration, actuator=args.actuator,
                            inner_controller=inner))
     time_s = ds.time.values
-    pose, ref = ds.pose.values, ds.pose_ref.values
+    pose, ref = pose_values(ds), pose_values(ds, reference=True)
     error = np.abs(pose - ref).max(axis=0)
     result = {"trajectory": traj, "time_s": time_s, "pose": pose, "pose_ref": ref,
-              "max_error": dict(zip(ds.dof.values.tolist(), error.tolist(), strict=True))}
+              "max_error": dict(zip([*ds.axis.values, *ds.angle.values], error.tolist(),
+                                    strict=True))}
     print(f"max tracking error: surge {1e3 * error[0]:.3f} mm, heave {1e3 * error[2]:.3f} "
           f"mm, pitch {math.degrees(error[4]):.4f}°")
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7), constrained_layout=True)

@@ -24,7 +24,7 @@ import numpy as np
 
 from hydrohex import trajectories
 from hydrohex.mechanics import kernels as mk
-from hydrohex.simulation import Plant, Scenario, simulate
+from hydrohex.simulation import Plant, Scenario, pose_values, simulate
 
 
 def external_loop(scn: Scenario) -> tuple[np.ndarray, np.ndarray]:
@@ -70,12 +70,12 @@ def main(argv: list[str] | None = None) -> float:
     times, poses = external_loop(scn)
     wall = time.perf_counter() - t0
     ds = simulate(scn)
-    diff = float(np.abs(poses - ds.pose.values).max())
+    diff = float(np.abs(poses - pose_values(ds)).max())
     print(f"external Python loop: {args.duration} s simulated in {wall:.2f} s wall "
           f"({args.duration / wall:.2f}x real time); max pose difference to simulate(): "
           f"{diff:.3g}")
     fig, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
-    ax.plot(ds.time, 1e3 * ds.pose.sel(dof="z"), lw=2.5, alpha=0.5, label="simulate()")
+    ax.plot(ds.time, 1e3 * ds.position.sel(axis="z"), lw=2.5, alpha=0.5, label="simulate()")
     ax.plot(times, 1e3 * poses[:, 2], "--", lw=1, label="Plant stepped from Python")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("heave z (mm)")

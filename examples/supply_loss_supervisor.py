@@ -46,7 +46,7 @@ def main(argv: list[str] | None = None) -> dict:
         t = ds.time.values
         ax_q.plot(t, ds.jack_length.sel(leg=1), color=colours[name],
                   label=f"leg 1, supervisor {name}")
-        az = np.diff(ds.velocity.sel(dof="z").values) / np.diff(t)
+        az = np.diff(ds.velocity.sel(axis="z").values) / np.diff(t)
         ax_a.plot(t[1:], az, color=colours[name], lw=0.8, label=f"supervisor {name}")
     stroke_min, buffer = 2.131, 0.05  # srs.toml [stroke]
     ax_q.axhspan(stroke_min - buffer, stroke_min, color="0.85", label="end-stop buffer")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import tomllib
+
 import pytest
 import xarray as xr
 
@@ -27,7 +29,10 @@ def test_run_writes_dataset_figure_and_metrics(tmp_path, capsys):
 
     scn = cli._scenarios({**cli.FLAGSHIP, "profile": "profile1", "duration_s": 2.0})[1]
     with xr.open_dataset(out / "run_feedforward_pd.nc") as ds:
-        xr.testing.assert_identical(ds.load(), simulate(scn))
+        ds.load()
+        built = tomllib.loads(ds.attrs.pop("settings_toml"))  # what built it: a scenario file
+        assert built["outer_controller"] == "feedforward_pd" and "compare_with" not in built
+        xr.testing.assert_identical(ds, simulate(scn))
 
 
 def test_a_failed_comparison_process_is_reported_in_the_parent(monkeypatch):

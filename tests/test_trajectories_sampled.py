@@ -453,7 +453,7 @@ def test_scenario_file_runs_a_trajectory_file_beside_it(tmp_path, capsys, monkey
     assert "on heave" in " ".join(capsys.readouterr().out.split())
     with xr.open_dataset(tmp_path / "out" / "run.nc") as ds:
         assert ds.attrs["trajectory"] == "heave"
-        z_ref = ds.pose_ref.sel(dof="z").values
+        z_ref = ds.position_ref.sel(axis="z").values
         np.testing.assert_allclose(z_ref[::10], 0.05 * (1 - np.cos(math.pi * ds.time.values[
             ::10] / 2)), rtol=0, atol=1e-15)  # the samples themselves, every 10 ms
 

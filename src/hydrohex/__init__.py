@@ -8,6 +8,13 @@ compiled kernels and an edit of any kernel source compiles afresh. This has to h
 any kernel module is imported, hence here.
 """
 
+from importlib import metadata as _metadata
+
 from hydrohex.compiling import configure_cache as _configure_cache
 
 _configure_cache()
+
+try:
+    __version__ = _metadata.version("hydrohex")  # the installed package's metadata
+except _metadata.PackageNotFoundError:  # a source tree on the path, never installed
+    __version__ = "unknown"

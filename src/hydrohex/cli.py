@@ -1,4 +1,5 @@
-"""The ``hydrohex`` command line: run, experiment, sweep, reproduce, analyze, params.
+"""The ``hydrohex`` command line: run, experiment, sweep, reproduce, analyze, params,
+export.
 
 Every error ends in one line ``hydrohex: error: …`` naming what is wrong, and exit code 2.
 """
@@ -31,7 +32,8 @@ def _folder(text: str) -> Path:
 EXAMPLES = {
     "run": "hydrohex run                      # the flagship: dual INDI beside feedforward + PD\n"
            "  hydrohex run --profile profile1 --duration 20 --outer computed_torque\n"
-           "  hydrohex run --scenario my_scenario.toml",
+           "  hydrohex run --scenario my_scenario.toml --set oil.bulk_modulus_pa=1.2e9\n"
+           "  hydrohex run --format nc,mat,csv",
     "experiment": "hydrohex experiment F6 --quick",
     "sweep": "hydrohex sweep F6 --repetitions 10 --workers 2 --resume\n"
              "  hydrohex sweep O3 --scheduler tcp://10.0.0.5:8786",
@@ -40,7 +42,9 @@ EXAMPLES = {
                "  hydrohex analyze map --poses 300\n"
                "  hydrohex analyze indi --alpha 0.55\n"
                "  hydrohex analyze bode --line none",
-    "params": "hydrohex params show\n  hydrohex params check my_machine.toml",
+    "params": "hydrohex params show\n  hydrohex params check my_machine.toml\n"
+              "  hydrohex params export srs --set platform.mass_kg=4200.0 --output heavy.toml",
+    "export": "hydrohex export hydrohex-output/profile2_roll_pitch/run.nc --format mat,csv",
 }
 
 
@@ -66,7 +70,19 @@ def _sweep_options(p: argparse.ArgumentParser) -> None:
                    help="run on a dask.distributed cluster instead of local processes")
     p.add_argument("--resume", action="store_true", help="skip the runs already written")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    _parameter_options(p)
     _strict_option(p)
+
+
+def _parameter_options(p: argparse.ArgumentParser, params: bool = True) -> None:
+    if params:
+        p.add_argument("--params", default=None, metavar="TOML",
+                       help="parameter set: 'srs' or a TOML file (a partial one: base = "
+                            "\"srs\" and the keys that differ)")
+    p.add_argument("--set", dest="overrides", action="append", default=[],
+                   metavar="SECTION.KEY=VALUE",
+                   help="set one parameter over the set, the value a TOML literal "
+                        "(repeatable), e.g. --set oil.bulk_modulus_pa=1.2e9")
 
 
 def _strict_option(p: argparse.ArgumentParser) -> None:
@@ -93,8 +109,7 @@ def _build_parser() -> argparse.ArgumentParser:
                      help="reference trajectory")
     run.add_argument("--duration", type=float, default=None, metavar="S",
                      help="simulated time in s (default: the profile's own duration)")
-    run.add_argument("--params", default=None, metavar="TOML",
-                     help="parameter set: 'srs' or a path to a TOML file")
+    _parameter_options(run)
     for kind, short in (("actuator", None), ("valve", None), ("line", None),
                         ("inner_controller", "--inner"), ("outer_controller", "--outer"),
                         ("supervisor", None)):
@@ -107,6 +122,10 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, default=None, help="seed of the sensor noise")
     run.add_argument("--output", type=_folder, default=None, metavar="DIR",
                      help="output folder (default: hydrohex-output/<profile>)")
+    run.add_argument("--format", dest="formats", action="append", default=None,
+                     metavar="nc,mat,csv,parquet",
+                     help="the result files' formats (comma-separated or repeated; default "
+                          "nc): run.nc, run.mat (MATLAB), run.csv, run.parquet")
     run.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     _strict_option(run)
 
@@ -134,11 +153,49 @@ def _build_parser() -> argparse.ArgumentParser:
     an.add_argument("--poses", type=int, default=200, help="poses of the workspace map")
     an.add_argument("--alpha", type=float, default=1.0, help="α = Ĝ/G of the SISO loop")
     an.add_argument("--output", type=_folder, default=Path("hydrohex-output"), metavar="DIR")
+    _parameter_options(an)
 
-    pa = _sub(sub, "params", "print or validate a parameter file")
-    pa.add_argument("action", choices=("show", "check"))
+    pa = _sub(sub, "params", "print, validate or export a parameter set (as loadable TOML)")
+    pa.add_argument("action", choices=("show", "check", "export"))
     pa.add_argument("source", nargs="?", default="srs", help="'srs' or a TOML file")
+    _parameter_options(pa, params=False)
+    pa.add_argument("--output", type=Path, default=None, metavar="FILE",
+                    help="export: the TOML file to write")
+
+    ex = _sub(sub, "export", "write a result (.nc) as .mat (MATLAB), time-series .csv, "
+                             ".parquet or compressed .nc")
+    ex.add_argument("result", type=Path, help="a run's NetCDF file (run.nc, runs/*.nc)")
+    ex.add_argument("--format", dest="formats", action="append", required=True,
+                    metavar="nc,mat,csv,parquet", help="comma-separated or repeated")
+    ex.add_argument("--output", type=Path, default=None, metavar="FILE",
+                    help="the file to write (one format only; default: beside RESULT, "
+                         "with the format's suffix)")
     return parser
+
+
+# ---------------------------------------------------------------------------- parameters
+
+def _overrides(args: argparse.Namespace) -> dict:
+    """The ``--set`` flags as ``{"section.key": value}``, each key known."""
+    from hydrohex.parameters.loader import check_overrides, parse_override
+
+    out = dict(parse_override(text) for text in getattr(args, "overrides", []))
+    check_overrides(out)
+    return out
+
+
+def _parameter_settings(args: argparse.Namespace) -> dict:
+    """``--params`` and ``--set`` as scenario settings (``params``, ``params_set``)."""
+    extra = {"params": args.params} if getattr(args, "params", None) else {}
+    overrides = _overrides(args)
+    return {**extra, **({"params_set": overrides} if overrides else {})}
+
+
+def _machine(args: argparse.Namespace, source: str | None = None):
+    from hydrohex.parameters import load_parameters
+
+    return load_parameters(source or getattr(args, "params", None) or "srs",
+                           overrides=_overrides(args) or None)
 
 
 # ---------------------------------------------------------------------------- run
@@ -162,6 +219,11 @@ def _settings(args: argparse.Namespace) -> dict:
              "outer_controller": args.outer_controller, "compare_with": args.compare_with,
              "supervisor": args.supervisor, "seed": args.seed}
     settings.update({k: v for k, v in given.items() if v is not None})
+    overrides = _overrides(args)
+    if overrides:  # over the scenario file's own params_set
+        from hydrohex.experiments.runs import parameter_overrides
+
+        settings["params_set"] = {**parameter_overrides(settings), **overrides}
     if settings.get("actuator") == "force_source" and args.inner_controller is None:
         settings["inner_controller"] = "passthrough"
     if "compare_with" in settings and settings["compare_with"] in (
@@ -265,12 +327,14 @@ def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
+    from hydrohex import exports
     from hydrohex.analysis import metrics
     from hydrohex.parameters import pack_mechanics
     from hydrohex.report.figures import tracking_error_figure
     from hydrohex.simulation import simulate, tracking_metrics
 
     console = Console()
+    formats = exports.check_formats(args.formats or ["nc"])
     settings = _settings(args)
     scns = _scenarios(settings)
     outers = [blocks.block_name("outer_controller", s.outer_controller) for s in scns]
@@ -284,8 +348,10 @@ def _run(args: argparse.Namespace) -> int:
             f"{blocks.block_name('inner_controller', scn.inner_controller)} "
             f"inner loop at {1 / scn.inner_period_s:.0f} Hz" if hydraulic
             else "force-source legs")
-    console.print(f"[bold]hydrohex run[/]: {scn.machine.name} on {scn.trajectory.name}, "
-                  f"{scn.end_s:.1f} s simulated, {legs}; outer loop "
+    from hydrohex.parameters.export import label as machine_label
+
+    console.print(f"[bold]hydrohex run[/]: {machine_label(scn.machine)} on "
+                  f"{scn.trajectory.name}, {scn.end_s:.1f} s simulated, {legs}; outer loop "
                   f"{' against '.join(outers)} at {1 / scn.outer_period_s:.0f} Hz")
     mech = pack_mechanics(scn.machine)
     results, walls = {}, {}
@@ -301,7 +367,13 @@ def _run(args: argparse.Namespace) -> int:
     scale = (scn.machine.actuator.piston_area_m2 * (scn.machine.supply.supply_pressure_pa
                                                     - scn.machine.supply.return_pressure_pa)
              if hydraulic else None)  # after the runs: they name a missing section first
-    for name, (ds, wall) in zip(outers, runs, strict=True):
+    from hydrohex.simulation.provenance import settings_toml
+
+    first = {k: v for k, v in settings.items() if k != "compare_with"}
+    built = [first] + ([{**first, "outer_controller": settings["compare_with"]}]
+                       if len(scns) > 1 else [])
+    for name, (ds, wall), run_settings in zip(outers, runs, built, strict=True):
+        ds.attrs["settings_toml"] = settings_toml(run_settings)  # a scenario file's keys
         walls[name] = wall
         m = tracking_metrics(ds, mech)
         if scale is not None:
@@ -335,14 +407,17 @@ def _run(args: argparse.Namespace) -> int:
     console.print("wall time " + ", ".join(
         f"{n} {walls[n]:.2f} s ({scn.end_s / walls[n]:.1f}x real time)" for n in outers)
         + " (compilation included)")
-    files = {f"run{'' if n == outers[0] else '_' + n}.nc":
-             (lambda path, d=results[n][0]: d.to_netcdf(path)) for n in outers}
+    files = {f"run{'' if n == outers[0] else '_' + n}.{fmt}":
+             (lambda path, d=results[n][0], f=fmt: exports.export(d, path, f))
+             for n in outers for fmt in formats}
     files["tracking_errors.png"] = lambda path: tracking_error_figure(ds, mech, path)
     files["metrics.csv"] = lambda path: pd.DataFrame(
         {n: results[n][1] for n in outers}).to_csv(path)
-    publish(out, "run", files, legacy=("run*.nc", "tracking_errors.png", "metrics.csv"))
-    console.print(f"wrote {out / 'run.nc'}, {out / 'tracking_errors.png'} and "
-                  f"{out / 'metrics.csv'} (output folder: {out})")
+    publish(out, "run", files, legacy=(*(f"run*.{f}" for f in exports.FORMATS),
+                                       "tracking_errors.png", "metrics.csv"))
+    console.print(f"wrote {', '.join(str(out / f'run.{f}') for f in formats)}, "
+                  f"{out / 'tracking_errors.png'} and {out / 'metrics.csv'} (output folder: "
+                  f"{out})")
     return _strict(args, warned)
 
 
@@ -433,7 +508,12 @@ def _experiment(args: argparse.Namespace, repetitions: int | None = None) -> int
             raise ValueError(f"--repetitions {repetitions}: must be at least 1")
         e = dataclasses.replace(e, repetitions=repetitions)
     out = _not_a_file(args.output or Path("hydrohex-output") / e.key)
-    tasks = experiments.tasks_of([e], args.quick)
+    extra = _parameter_settings(args)
+    if extra:  # a bad set is one error now, not one per run
+        from hydrohex.experiments.runs import machine_of
+
+        machine_of(extra)
+    tasks = experiments.with_settings(experiments.tasks_of([e], args.quick), extra)
     with staging(out, f"sweep {e.key}", tasks, resume=args.resume, legacy=(
             f"runs/{e.key}__*", f"figures/{e.key}.png", "metrics.parquet")) as stage:
         warned = _sweep_summary(args, e, tasks, stage.path, repetitions)
@@ -483,10 +563,16 @@ def _reproduce(args: argparse.Namespace) -> int:
 
     _workers(args)
     out = _not_a_file(args.output or Path("hydrohex-output") / "reproduce")
+    extra = _parameter_settings(args)
+    if extra:  # a bad set is one error now, not one per run
+        from hydrohex.experiments.runs import machine_of
+
+        machine_of(extra)
     executor, client = _executor(args)
     try:
         summary = rp.reproduce(out, quick=args.quick, executor=executor, workers=args.workers,
-                               resume=args.resume, progress=not args.no_progress)
+                               resume=args.resume, progress=not args.no_progress,
+                               settings=extra)
     finally:
         if client is not None:
             client.close()
@@ -509,7 +595,7 @@ def _analyze(args: argparse.Namespace) -> int:
 
     from hydrohex.analysis import indi_stability, mimo
     from hydrohex.control.outer import believed_mechanics
-    from hydrohex.parameters import load_parameters, pack_mechanics
+    from hydrohex.parameters import pack_mechanics
     from hydrohex.parameters.plausibility import check_setting
 
     check_setting("--mass-scale", "mass_scale", args.mass_scale)
@@ -517,7 +603,7 @@ def _analyze(args: argparse.Namespace) -> int:
     if not 1 <= args.poses <= MAX_POSES:
         raise ValueError(f"--poses {args.poses}: must be 1 … {MAX_POSES}")
     _not_a_file(args.output)
-    srs = load_parameters()
+    srs = _machine(args)  # the SRS unless --params / --set say otherwise
     belief = believed_mechanics(srs, mass_scale=args.mass_scale,
                                 cog_offset_m=(args.cog_offset_x, 0.0, 0.0))
     if args.what == "eigenvalues":
@@ -544,7 +630,7 @@ def _analyze(args: argparse.Namespace) -> int:
               f"{at_pose.min():.3f}, Ĝ constant at neutral {neutral.min():.3f} (stable if > "
               f"0.5); wrote {path}")
     elif args.what == "bode":
-        _bode(args)
+        _bode(args, srs)
     else:
         if not (math.isfinite(args.alpha) and args.alpha > 0):
             raise ValueError(f"--alpha {args.alpha}: must be positive (α = Ĝ/G)")
@@ -564,7 +650,7 @@ def _analyze(args: argparse.Namespace) -> int:
     return 0
 
 
-def _bode(args: argparse.Namespace) -> None:
+def _bode(args: argparse.Namespace, machine) -> None:
     """Fig. 4.6: x_m → P_L of leg 1, linearised at neutral, with or without the lines."""
     import matplotlib
 
@@ -576,8 +662,8 @@ def _bode(args: argparse.Namespace) -> None:
     from hydrohex.simulation import Scenario
 
     freqs = np.logspace(0, np.log10(2000), 600)
-    h = frequency_response(linearise(Scenario(actuator="hydraulic", line=args.line)), freqs,
-                           0, 0)
+    h = frequency_response(linearise(Scenario(machine=machine, actuator="hydraulic",
+                                              line=args.line)), freqs, 0, 0)
     fig, (mag, phase) = plt.subplots(2, 1, sharex=True, figsize=(8, 6), constrained_layout=True)
     mag.loglog(freqs, np.abs(h))
     mag.set_ylabel("|P_L / x_m| (Pa/m)")
@@ -598,22 +684,59 @@ def _bode(args: argparse.Namespace) -> None:
 
 
 def _params(args: argparse.Namespace) -> int:
-    import dataclasses
+    from hydrohex.output_folders import atomic_write
+    from hydrohex.parameters import to_toml
 
-    from hydrohex.parameters import load_parameters
-
-    machine = load_parameters(args.source)
+    if args.action != "export" and args.output is not None:
+        raise ValueError(f"--output: only for params export (params {args.action} prints)")
+    if args.action == "export" and args.output is None:
+        raise ValueError("params export needs --output FILE (params show prints the same "
+                         "text)")
+    if args.output is not None and args.output.is_dir():
+        raise ValueError(f"--output {args.output}: is a folder; give the file to write")
+    machine = _machine(args, args.source)
     if args.action == "check":
         print(f"{args.source}: valid parameter set {machine.name!r}")
         return 0
-    for f in dataclasses.fields(machine):
-        section = getattr(machine, f.name)
-        if dataclasses.is_dataclass(section):
-            print(f"[{f.name}]")
-            for g in dataclasses.fields(section):
-                print(f"  {g.name} = {getattr(section, g.name)!r}")
-        else:
-            print(f"{f.name} = {section!r}")
+    from hydrohex import __version__
+
+    text = to_toml(machine, f"Parameter set {machine.name!r}: {args.source}"
+                   + "".join(f" --set {o}" for o in args.overrides) + f" (hydrohex "
+                   f"{__version__}).\nLoad it with --params FILE or "
+                   "hydrohex.parameters.load_parameters(FILE).")
+    if args.action == "show":
+        print(text, end="")
+        return 0
+    atomic_write(args.output, lambda p: p.write_text(text, encoding="utf-8"))
+    print(f"wrote {args.output} (parameter set {machine.name!r})")
+    return 0
+
+
+def _export(args: argparse.Namespace) -> int:
+    import xarray as xr
+
+    from hydrohex import exports
+    from hydrohex.output_folders import atomic_write
+
+    formats = exports.check_formats(args.formats)
+    if args.output is not None and len(formats) > 1:
+        raise ValueError(f"--output {args.output}: one file, but {len(formats)} formats; "
+                         "leave --output out to write each beside the result")
+    if not args.result.is_file():
+        raise ValueError(f"{args.result}: no such result file (a run's .nc)")
+    try:
+        ds = xr.load_dataset(args.result)
+    except Exception as exc:  # not NetCDF, truncated, …: one line naming the file
+        raise ValueError(f"{args.result}: not a readable NetCDF result ({type(exc).__name__}"
+                         f": {exc})") from None
+    written = []
+    for fmt in formats:
+        path = args.output or args.result.with_suffix(f".{fmt}")
+        if path.resolve() == args.result.resolve():
+            raise ValueError(f"{path}: is the result itself; give --output")
+        atomic_write(path, lambda p, f=fmt: exports.export(ds, p, f))
+        written.append(str(path))
+    print(f"wrote {', '.join(written)}")
     return 0
 
 
@@ -625,7 +748,7 @@ def main(argv: list[str] | None = None) -> int:
 
     args = _build_parser().parse_args(argv)
     commands = {"run": _run, "experiment": _experiment, "reproduce": _reproduce,
-                "analyze": _analyze, "params": _params,
+                "analyze": _analyze, "params": _params, "export": _export,
                 "sweep": lambda a: _experiment(a, 1 if a.repetitions is None else a.repetitions)}
     try:
         return commands[args.command](args)

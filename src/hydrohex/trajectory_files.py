@@ -364,4 +364,6 @@ def _write_netcdf(frame, attributes: dict, path: Path, name: str) -> None:
                     attrs={"trajectory": name, "convention": "pose [x, y, z, roll, pitch, "
                            "yaw] of the platform, x forward, y right, z down, ZYX Euler "
                            "angles; *_dot_* are time derivatives (Euler-angle rates)"})
-    ds.to_netcdf(path)
+    from hydrohex.exports import write_netcdf
+
+    write_netcdf(ds, path)

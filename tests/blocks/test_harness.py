@@ -17,6 +17,7 @@ from hydrohex import blocks, trajectories
 from hydrohex.mechanics import inverse_dynamics
 from hydrohex.parameters import load_parameters, pack_mechanics
 from hydrohex.simulation import Scenario, simulate
+from hydrohex.simulation.result import pose_values
 from hydrohex.simulation.rig import with_design_laps
 from hydrohex.simulation.run import assemble
 
@@ -69,7 +70,7 @@ def _short(**kwargs):
 
 
 def _finite_run(ds):
-    for name in ("pose", "force", "force_ref", "valve_command"):
+    for name in ("position", "attitude", "force", "force_ref", "valve_command"):
         if name in ds:
             assert np.isfinite(ds[name].values).all(), name
 
@@ -197,7 +198,7 @@ def test_actuator_holds_the_platform_at_rest(spec):
     _finite_run(ds)
     static = inverse_dynamics(np.zeros(6), np.zeros(6), np.zeros(6), pack_mechanics(SRS))
     np.testing.assert_allclose(ds.force.values[-1], static, rtol=2e-3)
-    assert np.abs(ds.pose.values).max() < 1e-5
+    assert np.abs(pose_values(ds)).max() < 1e-5
 
 
 # -------------------------------------------------------------------- inner controllers

@@ -33,7 +33,8 @@ def _after(ds, name, start_s=5.0):
 
 
 def _pose_error(ds):
-    return _after(ds, "pose") - _after(ds, "pose_ref")
+    return (np.hstack([_after(ds, "position"), _after(ds, "attitude")])
+            - np.hstack([_after(ds, "position_ref"), _after(ds, "attitude_ref")]))
 
 
 def test_computed_torque_linearises_the_believed_model_exactly(srs):

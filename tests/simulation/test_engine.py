@@ -20,7 +20,7 @@ def test_profile1_tracks_with_submillimetre_leg_error(profile1_run, mech):
     m = tracking_metrics(profile1_run, mech)
     assert m.leg_error_max_m < 1e-3
     # the heave really happened: 0.2 m amplitude, recorded by the true pose
-    z = profile1_run.pose.sel(dof="z").values
+    z = profile1_run.position.sel(axis="z").values
     assert np.ptp(z[profile1_run.time.values > 20.0]) == pytest.approx(0.4, rel=1e-3)
 
 

@@ -40,7 +40,8 @@ def test_nothing_changes_before_a_fault(clean):
     late = _run({"kind": "sensor_noise", "signal": "pressure", "leg": 1, "at_s": 1.5,
                  "value": 1e5}, {"kind": "valve_stuck", "leg": 2, "at_s": 1.5})
     before = clean.time.values < 1.5
-    for name in ("pose", "load_pressure", "valve_command", "load_pressure_measured"):
+    for name in ("position", "attitude", "load_pressure", "valve_command",
+                 "load_pressure_measured"):
         np.testing.assert_array_equal(late[name].values[before], clean[name].values[before],
                                       err_msg=name)
         assert not np.array_equal(late[name].values, clean[name].values)

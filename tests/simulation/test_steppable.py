@@ -10,6 +10,7 @@ import pytest
 
 from hydrohex import trajectories
 from hydrohex.simulation import Plant, Scenario, simulate
+from hydrohex.simulation.result import pose_values
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "steppable_plant.py"
 
@@ -32,7 +33,7 @@ def test_external_loop_reproduces_the_engine_to_1e_12(srs, kwargs):
     times, poses = _external_loop()(scn)
     ds = simulate(scn)
     np.testing.assert_array_equal(times, ds.time.values)
-    assert np.abs(poses - ds.pose.values).max() <= 1e-12
+    assert np.abs(poses - pose_values(ds)).max() <= 1e-12
     assert np.ptp(poses[:, 2]) > 1e-3  # the platform moved: the comparison means something
 
 

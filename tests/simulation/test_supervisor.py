@@ -8,6 +8,7 @@ import pytest
 
 from hydrohex.experiments.runs import build_scenario
 from hydrohex.simulation import simulate
+from hydrohex.simulation.result import pose_values
 
 HEAVE = {"actuator": "hydraulic", "inner_controller": "indi", "profile": "profile1",
          "profile_kwargs": {"lead_in": False}, "duration_s": 3.0}
@@ -35,7 +36,7 @@ def _acceleration(ds, after_s):
 def test_silent_on_healthy_runs(settings):
     watched, alone = _run("safety", **settings), _run("none", **settings)
     assert watched.attrs.get("health_supervisor_trip_s") is None
-    np.testing.assert_array_equal(watched.pose.values, alone.pose.values)
+    np.testing.assert_array_equal(pose_values(watched), pose_values(alone))
 
 
 def test_supply_collapse_settles_without_buffer_impact():

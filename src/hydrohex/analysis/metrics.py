@@ -39,7 +39,8 @@ def cartesian_errors(ds: xr.Dataset, mech, start_s: float = 0.0) -> dict:
     as on the SRS (§5.5.3): RMS and maximum z, maximum position (3-D) and horizontal (x-y)
     error, maximum pitch and maximum attitude error."""
     pose = forward_kinematics_series(_after(ds, "jack_length", start_s), mech)
-    e = pose - _after(ds, "pose_ref", start_s)
+    e = pose - np.hstack([_after(ds, "position_ref", start_s),
+                          _after(ds, "attitude_ref", start_s)])
     return {"z_error_rms_m": float(np.sqrt(np.mean(e[:, 2] ** 2))),
             "z_error_max_m": float(np.abs(e[:, 2]).max()),
             "position_error_max_m": float(np.linalg.norm(e[:, :3], axis=1).max()),

@@ -3,11 +3,18 @@
 from hydrohex.experiments.definitions import EXPERIMENTS, Experiment, Finding
 from hydrohex.experiments.faults import FAULT_EXPERIMENTS
 from hydrohex.experiments.runs import build_scenario, execute
-from hydrohex.experiments.sweep import Task, read_table, run_sweep, run_task, tasks_of
+from hydrohex.experiments.sweep import (
+    Task,
+    read_table,
+    run_sweep,
+    run_task,
+    tasks_of,
+    with_settings,
+)
 
 __all__ = ["EXPERIMENTS", "FAULT_EXPERIMENTS", "Experiment", "Finding", "Task",
            "build_scenario", "execute",
-           "read_table", "run_sweep", "run_task", "tasks_of"]
+           "read_table", "run_sweep", "run_task", "tasks_of", "with_settings"]
 
 
 def get(key: str) -> Experiment:

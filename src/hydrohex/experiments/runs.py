@@ -6,19 +6,22 @@ scenario (or the single-actuator rig, or an analysis), runs it and returns its m
 
 Settings of an engine run (``kind = "engine"``; every key optional):
 
-``profile`` (name in :data:`hydrohex.trajectories.PROFILES`), ``profile_kwargs`` (dict),
-``duration_s``, ``actuator``, ``valve``, ``line``, ``inner``, ``outer``, ``inner_period_s``,
-``record_period_s``, ``kp_n_m``, ``kd_n_s_m``, ``indi_kp_per_s`` (inner INDI gain),
-``indi_filter`` / ``indi_synchronise`` (H_t on / synchronised), ``cdp_reference_velocity``
-(the SRS variant), ``flow_belief_scale`` (believed Φ_n ×), ``mass_belief_scale``,
-``cog_belief_offset_x_m``, ``noise_variance_scale`` (× the nominal pressure noise),
-``quiet`` (no pressure noise nor quantisation), ``pressure_bias_fraction`` (of P_s, every
-leg), ``pressure_offsets_random_fraction`` (random per leg, of the static load pressure),
-``spool_bias_m``, ``calibrate_valves``, ``supply_drop_at_s`` / ``supply_drop_factor``,
-``seed``, ``metrics_start_s``, ``oscillation`` (also measure the dominant frequency),
-``perturbation`` (the δ/v of F3), ``plant_mass_add_kg`` (payload on the plant, not in the
-belief), ``outer_smallest_eigenvalue`` (Ĝ of the INDI motion loop scaled so that the
-smallest eigenvalue of Ĝ G⁻¹ at neutral is this), ``outer_filter_hz`` (its H_r; None: off).
+``params`` (a parameter set: ``"srs"`` or a file), ``params_set`` (a table of single keys
+set over it, ``{"oil.bulk_modulus_pa" = 1.2e9}``: the command line's ``--set``; every kind
+of run takes both), ``profile`` (name in :data:`hydrohex.trajectories.PROFILES`),
+``profile_kwargs`` (dict), ``duration_s``, ``actuator``, ``valve``, ``line``, ``inner``,
+``outer``, ``inner_period_s``, ``record_period_s``, ``kp_n_m``, ``kd_n_s_m``,
+``indi_kp_per_s`` (inner INDI gain), ``indi_filter`` / ``indi_synchronise`` (H_t on /
+synchronised), ``cdp_reference_velocity`` (the SRS variant), ``flow_belief_scale`` (believed
+Φ_n ×), ``mass_belief_scale``, ``cog_belief_offset_x_m``, ``noise_variance_scale`` (× the
+nominal pressure noise), ``quiet`` (no pressure noise nor quantisation),
+``pressure_bias_fraction`` (of P_s, every leg), ``pressure_offsets_random_fraction`` (random
+per leg, of the static load pressure), ``spool_bias_m``, ``calibrate_valves``,
+``supply_drop_at_s`` / ``supply_drop_factor``, ``seed``, ``metrics_start_s``,
+``oscillation`` (also measure the dominant frequency), ``perturbation`` (the δ/v of F3),
+``plant_mass_add_kg`` (payload on the plant, not in the belief),
+``outer_smallest_eigenvalue`` (Ĝ of the INDI motion loop scaled so that the smallest
+eigenvalue of Ĝ G⁻¹ at neutral is this), ``outer_filter_hz`` (its H_r; None: off).
 
 Rig runs (``kind = "rig"``, thesis §2.4.3): ``controller``, ``flow_belief_scale``,
 ``period_s``, ``valve``, ``duration_s``, ``design_laps`` (the Chapter 2 valve),
@@ -66,6 +69,7 @@ SETTINGS: dict[str, str] = {
     "outer_filter_hz": _POS, "period_s": _POS, "design_laps": _BOOL, "theoretical": _BOOL,
     "alpha": _POS, "max_substeps": _INT, "max_memory_gib": _POS, "supervisor": _STR,
     "faults": "a list of tables ([[faults]]: kind, at_s, …)",
+    "params_set": "a table of parameter keys and values, {\"oil.bulk_modulus_pa\" = 1.2e9}",
 }
 
 # a sampled trajectory from a file instead of a profile: the table of the ``trajectory``
@@ -106,6 +110,8 @@ def check_settings(settings: dict, where: str = "scenario") -> dict:
             continue
         if key == "faults":
             ok = isinstance(value, list | tuple) and all(isinstance(f, dict) for f in value)
+        elif key == "params_set":
+            ok = isinstance(value, dict)
         elif key == "spool_bias_m" and isinstance(value, list | tuple):
             ok = len(value) == 6 and all(_type_ok(_REAL, v) for v in value)
         else:
@@ -117,6 +123,10 @@ def check_settings(settings: dict, where: str = "scenario") -> dict:
         check_setting(f"{where}: {key}", key, value)  # plausible scales and offsets
     if "trajectory" in settings:
         _check_trajectory_table(settings, where)
+    if "params_set" in settings:
+        from hydrohex.parameters.loader import check_overrides
+
+        check_overrides(parameter_overrides(settings), f"{where}: params_set")
     pair = [k for k in ("supply_drop_at_s", "supply_drop_factor") if k in settings]
     if len(pair) == 1:
         other = ({"supply_drop_at_s", "supply_drop_factor"} - set(pair)).pop()
@@ -129,6 +139,26 @@ def check_settings(settings: dict, where: str = "scenario") -> dict:
         raise ValueError(f"{where}: metrics_start_s = {start!r}: must be before the end of "
                          f"the run, duration_s = {end!r} (no samples to measure)")
     return settings
+
+
+def parameter_overrides(settings: dict) -> dict:
+    """The ``params_set`` of the settings as ``{"section.key": value}`` (a nested table,
+    ``{oil = {bulk_modulus_pa = 1.2e9}}``, as TOML's dotted keys give it, flattened)."""
+    def flat(prefix: str, table: dict) -> dict:
+        out = {}
+        for key, value in table.items():
+            path = f"{prefix}.{key}" if prefix else str(key)
+            out.update(flat(path, value) if isinstance(value, dict) else {path: value})
+        return out
+
+    return flat("", settings.get("params_set") or {})
+
+
+def machine_of(settings: dict) -> MachineParameters:
+    """The parameter set of the settings: ``params`` (default the SRS) with ``params_set``
+    over it."""
+    return load_parameters(settings.get("params", "srs"),
+                           overrides=parameter_overrides(settings) or None)
 
 
 def _check_trajectory_table(settings: dict, where: str) -> None:
@@ -220,7 +250,7 @@ def build_scenario(settings: dict, machine: MachineParameters | None = None):
     from hydrohex.simulation.plant import SupplyProfile
 
     s = check_settings(settings)
-    truth = machine or load_parameters(s.get("params", "srs"))
+    truth = machine or machine_of(s)
     plant = _sensors(truth, s)
     if "plant_mass_add_kg" in s:  # payload on the real platform (O2), not in the belief
         added = 1.0 + float(s["plant_mass_add_kg"]) / truth.platform.mass_kg
@@ -300,7 +330,7 @@ def _rig(settings: dict, machine: MachineParameters | None):
     from hydrohex.simulation.rig import normalised_force_error_rms, simulate_rig, with_design_laps
 
     s = settings
-    truth = machine or load_parameters()
+    truth = machine or machine_of(s)
     if s.get("design_laps", True):
         truth = with_design_laps(truth)
     nominal = HydraulicBelief.from_machine(truth)
@@ -319,7 +349,7 @@ def _rig(settings: dict, machine: MachineParameters | None):
 def _mimo(settings: dict, machine: MachineParameters | None):
     from hydrohex.analysis import mimo
 
-    truth = machine or load_parameters()
+    truth = machine or machine_of(settings)
     belief = believed_mechanics(
         truth, mass_scale=float(settings.get("mass_belief_scale", 1.0)),
         cog_offset_m=(float(settings.get("cog_belief_offset_x_m", 0.0)), 0.0, 0.0))
@@ -339,6 +369,9 @@ def execute(settings: dict, machine: MachineParameters | None = None):
         raise RuntimeError(f"metrics {', '.join(bad)} are not finite")
     if ds is not None:  # the run's health beside its metrics (NaN: did not happen)
         from hydrohex.analysis import health
+        from hydrohex.simulation.provenance import settings_toml
+
+        ds.attrs["settings_toml"] = settings_toml(settings)  # what built the run
 
         columns, warnings = health.of(ds)
         clash = sorted(set(columns) & set(values))

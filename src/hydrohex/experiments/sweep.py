@@ -34,12 +34,14 @@ from pathlib import Path
 
 import pandas as pd
 
+from hydrohex.exports import write_netcdf
 from hydrohex.output_folders import Staging, atomic_write
 
 STORE_PERIOD_S = 5e-3  # the stored signals' sample period
 STORE_TAIL_S = 1.0  # runs recorded faster than 1 kHz keep only their last second, unthinned
-STORED = ("force", "force_ref", "pose", "pose_ref", "jack_length", "jack_length_ref",
-          "load_pressure", "position", "valve_command", "supply_pressure",
+STORED = ("force", "force_ref", "position", "attitude", "position_ref", "attitude_ref",
+          "jack_length", "jack_length_ref", "load_pressure", "jack_displacement",
+          "valve_command", "supply_pressure",
           # the run's health counters, per leg
           "cavitation_count", "cavitation_first", "end_stop_time", "end_stop_depth",
           "end_stop_first_contact", "end_stop_impact_velocity")
@@ -64,8 +66,7 @@ class Task:
     def digest(self) -> str:
         """What the run's result depends on: its settings, the content of its parameter
         set and the package's source (a row written for anything else is not this run's)."""
-        text = json.dumps({"settings": self.settings,
-                           "params": _file_digest(str(self.settings.get("params", "srs"))),
+        text = json.dumps({"settings": self.settings, "params": _params_digest(self.settings),
                            "code": _code_digest()}, sort_keys=True, default=repr)
         return hashlib.sha256(text.encode()).hexdigest()[:20]
 
@@ -78,6 +79,32 @@ def _code_digest() -> str:
     for path in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".toml")):
         h.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes())
     return h.hexdigest()
+
+
+def _params_digest(settings: dict) -> str:
+    """Digest of the parameter file's bytes (any edit counts) and, for another set than the
+    plain SRS, of the set as loaded (a partial file's base and the ``params_set``
+    included; nothing more when it cannot be loaded: the run itself then reports why)."""
+    source = str(settings.get("params", "srs"))
+    own = _file_digest(source)
+    if "params_set" not in settings and source == "srs":
+        return own
+    from hydrohex.experiments.runs import machine_of
+    from hydrohex.parameters.export import digest
+
+    try:
+        return f"{own}:{digest(machine_of(settings))}"
+    except Exception:
+        return own
+
+
+def with_settings(tasks: Iterable[Task], extra: dict) -> list[Task]:
+    """The tasks with ``extra`` settings added to each (``params``, ``params_set``: a
+    sweep on another machine)."""
+    from dataclasses import replace
+
+    return [replace(t, settings={**t.settings, **extra}) for t in tasks] if extra else \
+        list(tasks)
 
 
 def _file_digest(source: str) -> str:
@@ -136,7 +163,7 @@ def _store(ds, path: Path) -> None:
     else:
         ds = ds.isel(time=slice(None, None, max(1, round(STORE_PERIOD_S / period))))
     ds.attrs = {k: v for k, v in ds.attrs.items() if isinstance(v, str | int | float)}
-    atomic_write(path, lambda p: ds.to_netcdf(p))
+    atomic_write(path, lambda p: write_netcdf(ds, p))
 
 
 def run_task(task: Task, out_dir: str) -> dict:

@@ -1,6 +1,11 @@
 """Parameter sets: frozen dataclasses, TOML loading and validation, packing for the kernels."""
 
-from hydrohex.parameters.loader import load_parameters, parameters_from_dict
+from hydrohex.parameters.export import save_parameters, to_toml
+from hydrohex.parameters.loader import (
+    load_parameters,
+    parameters_from_dict,
+    parameters_from_toml,
+)
 from hydrohex.parameters.machine import (
     Environment,
     Geometry,
@@ -23,4 +28,7 @@ __all__ = [
     "load_parameters",
     "pack_mechanics",
     "parameters_from_dict",
+    "parameters_from_toml",
+    "save_parameters",
+    "to_toml",
 ]

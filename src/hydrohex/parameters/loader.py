@@ -16,6 +16,17 @@ a file that describes something beyond them on purpose says so::
     plausibility = false
 
 (or ``load_parameters(path, plausibility=False)``).
+
+**Partial files.** A file with ``base = "srs"`` (a built-in set, or the path of another
+parameter file, relative to this file's folder) holds only what differs from its base:
+each of its tables is laid over the base's table of the same name key by key, its ``name``
+(if given) replaces the base's. Everything is then validated as one set, so an unknown key
+is still named with the closest valid one.
+
+**Overrides.** ``load_parameters(source, overrides={"oil.bulk_modulus_pa": 1.2e9})`` (the
+command line's ``--set oil.bulk_modulus_pa=1.2e9``) sets single keys over the file (and its
+base); ``name`` and ``checks.plausibility`` may be set too. An unknown section or key is
+refused in one line naming it (:func:`check_overrides`).
 """
 
 from __future__ import annotations
@@ -213,6 +224,9 @@ def parameters_from_dict(data: dict[str, Any], plausibility: bool = True
     if not isinstance(data, dict):
         raise ParameterError(f"a parameter set must be a table of sections, got {data!r}")
     valid = [*SECTIONS, "name", "checks"]
+    if "base" in data:
+        raise ParameterError("base: a partial parameter file's base is resolved by "
+                             "load_parameters (give the file, or merge the base in first)")
     for key in data:
         if key not in valid:
             raise ParameterError(f"{key}: unknown section or key{_closest(key, valid)}")
@@ -254,14 +268,158 @@ def read_toml(source: str | Path, what: str = "parameter file",
         raise error(f"{path}: not valid TOML: {exc}") from None
 
 
-def load_parameters(source: str | Path = "srs", *, plausibility: bool = True
+def parse_override(text: str, where: str = "--set") -> tuple[str, Any]:
+    """``"section.key=value"`` as ``("section.key", value)``, the value read as a TOML
+    literal (``1.2e9``, ``true``, ``[0.1, 0.0, -0.6]``, ``"text"``); a value that is no TOML
+    literal is taken as text (``sensors.pressure_sensor_location=valve``)."""
+    key, eq, raw = text.partition("=")
+    key, raw = key.strip(), raw.strip()
+    if not eq or not key or not raw:
+        raise ParameterError(f"{where} {text!r}: expected SECTION.KEY=VALUE, e.g. "
+                             "oil.bulk_modulus_pa=1.2e9")
+    try:
+        parsed = tomllib.loads(f"value = {raw}")
+    except tomllib.TOMLDecodeError:
+        return key, raw
+    return key, parsed["value"] if list(parsed) == ["value"] else raw
+
+
+def check_overrides(overrides: typing.Mapping[str, Any], where: str = "--set") -> None:
+    """Refuse an override of an unknown section or key (one line naming it, with the
+    closest valid name)."""
+    for path in overrides:
+        if not isinstance(path, str):
+            raise ParameterError(f"{where} {path!r}: must be a text SECTION.KEY")
+        section, dot, key = path.partition(".")
+        if not dot:
+            if path != "name":
+                raise ParameterError(f"{where} {path}: expected SECTION.KEY (e.g. "
+                                     "oil.bulk_modulus_pa) or name")
+            continue
+        if section == "checks":
+            keys: typing.Iterable[str] = CHECKS
+        elif section in SECTIONS:
+            keys = [f.name for f in dataclasses.fields(SECTIONS[section])]
+        else:
+            raise ParameterError(f"{where} {path}: unknown section [{section}]"
+                                 f"{_closest(section, [*SECTIONS, 'checks'])}")
+        if key not in keys:
+            raise ParameterError(f"{where} {path}: unknown key in [{section}]"
+                                 f"{_closest(key, keys)}")
+
+
+def _apply(data: dict, overrides: typing.Mapping[str, Any]) -> dict:
+    out = {k: dict(v) if isinstance(v, dict) else v for k, v in data.items()}
+    for path, value in overrides.items():
+        section, dot, key = path.partition(".")
+        if not dot:
+            out[path] = value
+            continue
+        table = out.setdefault(section, {})
+        if not isinstance(table, dict):
+            raise ParameterError(f"[{section}]: must be a table")
+        table[key] = value
+    return out
+
+
+def _merged(base: dict, data: dict) -> dict:
+    """``data``'s tables laid over ``base``'s key by key (``base`` itself not changed)."""
+    out = {k: dict(v) if isinstance(v, dict) else v for k, v in base.items()}
+    for key, value in data.items():
+        if key == "base":
+            continue
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key].update(value)
+        else:
+            out[key] = value
+    return out
+
+
+def _document(source: str | Path, folder: Path | None = None) -> tuple[dict, str, Path | None]:
+    """A built-in set's or a file's document, its label and the folder it lies in."""
+    if isinstance(source, str) and source in BUILTIN_SETS:
+        text = resources.files("hydrohex.parameters").joinpath(f"{source}.toml").read_text(
+            encoding="utf-8")
+        return tomllib.loads(text), f"{source}.toml", None
+    path = Path(source)
+    if folder is not None and not path.is_absolute():
+        path = folder / path
+    if not path.exists():
+        raise ParameterError(f"{path}: no such parameter file (built-in sets: "
+                             f"{', '.join(BUILTIN_SETS)})")
+    return read_toml(path), str(path), path.resolve().parent
+
+
+def _resolved(data: dict, label: str, folder: Path | None, seen: tuple[str, ...]) -> dict:
+    """The document with its ``base`` (and the base's base …) merged under it."""
+    if not isinstance(data, dict) or "base" not in data:
+        return data
+    base = data["base"]
+    if not isinstance(base, str) or not base:
+        raise ParameterError(f"{label}: base = {base!r}: must be a built-in set's name "
+                             f"({', '.join(BUILTIN_SETS)}) or the path of a parameter file")
+    try:
+        base_data, base_label, base_folder = _document(base, folder)
+    except ParameterError as exc:
+        raise ParameterError(f"{label}: base = {base!r}: {exc}") from None
+    key = base if base in BUILTIN_SETS else str(Path(base_label).resolve())
+    if key in seen:
+        raise ParameterError(f"{label}: base = {base!r}: a cycle of bases "
+                             f"({' → '.join([*seen, key])})")
+    return _merged(_resolved(base_data, base_label, base_folder, (*seen, key)), data)
+
+
+def _blame(text: str, label: str, overrides: typing.Mapping[str, Any]) -> str:
+    """The label an error is reported under: the override it is about, else the file."""
+    for path in overrides:
+        section, dot, key = path.partition(".")
+        about = f"[{section}] {key} " if dot else f"{path} "
+        if text.startswith((about, about.rstrip() + ":")):
+            return f"{label} with --set {path}"
+    return label
+
+
+def _hint(text: str, blamed: str) -> str:
+    """An implausible override's waiver is an override too."""
+    if "--set" in blamed and plausible.WAIVER in text:
+        return f"{text} (or --set checks.plausibility=false)"
+    return text
+
+
+def parameters_from_toml(text: str, *, plausibility: bool = True,
+                         overrides: typing.Mapping[str, Any] | None = None,
+                         label: str = "parameter text") -> MachineParameters:
+    """Build a parameter set from TOML text (a file's content, or a dataset's
+    ``parameters_toml``); ``base`` names a built-in set or a path from the current
+    folder."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{label}: not valid TOML: {exc}") from None
+    return _built_set(data, label, None, plausibility, overrides or {})
+
+
+def _built_set(data: dict, label: str, folder: Path | None, plausibility: bool,
+               overrides: typing.Mapping[str, Any]) -> MachineParameters:
+    check_overrides(overrides)
+    data = _resolved(data, label, folder, ())
+    data = _apply(data, overrides) if overrides else data
+    try:
+        return parameters_from_dict(data, plausibility=plausibility)
+    except ParameterError as exc:
+        blamed = _blame(str(exc), label, overrides)
+        raise ParameterError(f"{blamed}: {_hint(str(exc), blamed)}") from None
+
+
+def load_parameters(source: str | Path = "srs", *, plausibility: bool = True,
+                    overrides: typing.Mapping[str, Any] | None = None
                     ) -> MachineParameters:
     """Load a parameter set: a built-in name (``"srs"``) or the path of a TOML file.
 
     Parameters
     ----------
     source : str or Path
-        ``"srs"`` or a TOML file.
+        ``"srs"`` or a TOML file; a partial file names its ``base`` (see the module's text).
     plausibility : bool
         Check every value against the plausible ranges of
         :data:`hydrohex.parameters.plausibility.RANGES` (a 1e12 Pa supply, a 1e-6 Hz
@@ -269,28 +427,24 @@ def load_parameters(source: str | Path = "srs", *, plausibility: bool = True
         False — or ``[checks] plausibility = false`` in the file — lets deliberate
         extremes through; the physical checks (positive masses, a real hexapod, …)
         always apply.
+    overrides : mapping, optional
+        ``{"section.key": value}`` set over the file (what ``--set section.key=value``
+        gives on the command line); ``name`` and ``checks.plausibility`` too.
 
     Raises
     ------
     ParameterError
         One line naming the file, the key and the value (and, for an implausible value,
-        the plausible range).
+        the plausible range); an override of an unknown section or key is named as such.
     """
     if not isinstance(source, str | Path):
         raise ParameterError(f"source = {source!r}: a built-in set's name "
                              f"({', '.join(BUILTIN_SETS)}) or the path of a TOML file")
-    if isinstance(source, str) and source in BUILTIN_SETS:
-        text = resources.files("hydrohex.parameters").joinpath(f"{source}.toml").read_text(
-            encoding="utf-8")
-        label = f"{source}.toml"
-        data = tomllib.loads(text)
-    else:
-        path = Path(source)
-        if not path.exists():
-            raise ParameterError(f"{source}: no such parameter file (built-in sets: "
-                                 f"{', '.join(BUILTIN_SETS)})")
-        data, label = read_toml(path), str(path)
-    try:
-        return parameters_from_dict(data, plausibility=plausibility)
-    except ParameterError as exc:
-        raise ParameterError(f"{label}: {exc}") from None
+    if overrides is not None and not isinstance(overrides, typing.Mapping):
+        raise ParameterError(f"overrides = {overrides!r}: must be a mapping "
+                             "{'section.key': value}")
+    if isinstance(source, str) and source not in BUILTIN_SETS and not Path(source).exists():
+        raise ParameterError(f"{source}: no such parameter file (built-in sets: "
+                             f"{', '.join(BUILTIN_SETS)})")
+    data, label, folder = _document(source)
+    return _built_set(data, label, folder, plausibility, overrides or {})

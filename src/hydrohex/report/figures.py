@@ -21,7 +21,9 @@ def tracking_error_figure(ds: xr.Dataset, mech, path: str | Path) -> Path:
     """
     t = ds.time.values
     leg_err = (ds.jack_length - ds.jack_length_ref).values
-    cart_err = forward_kinematics_series(ds.jack_length.values, mech) - ds.pose_ref.values
+    from hydrohex.simulation.result import pose_values
+
+    cart_err = forward_kinematics_series(ds.jack_length.values, mech) - pose_values(ds, True)
     fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True, constrained_layout=True)
     for i in range(6):
         axes[0].plot(t, 1e3 * leg_err[:, i], lw=0.8, label=f"leg {i + 1}")

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from hydrohex.experiments import EXPERIMENTS, Experiment, read_table, run_sweep, tasks_of
-from hydrohex.experiments.sweep import staging, task_files
+from hydrohex.experiments.sweep import staging, task_files, with_settings
 
 
 def level_table(rows: pd.DataFrame, experiment: Experiment) -> pd.DataFrame:
@@ -86,9 +86,9 @@ def _signal(ds, kind: str, scale_n: float):
         return ((ds.force - ds.force_ref).isel(leg=0) / scale_n,
                 "(F − F_ref)/(A_p P_s), leg 1")
     if kind == "z_error":
-        return (ds.pose - ds.pose_ref).isel(dof=2) * 1e3, "z error (mm)"
+        return (ds.position - ds.position_ref).sel(axis="z") * 1e3, "z error (mm)"
     if kind == "pitch_error":
-        return (ds.pose - ds.pose_ref).isel(dof=4), "pitch error (rad)"
+        return (ds.attitude - ds.attitude_ref).sel(angle="pitch"), "pitch error (rad)"
     if kind == "leg_error":
         return (ds.jack_length - ds.jack_length_ref).isel(leg=0) * 1e3, "leg 1 error (mm)"
     short = ds.load_pressure.isel(leg=0)
@@ -115,7 +115,7 @@ def figure(experiment: Experiment, out_dir: Path) -> Path | None:
             continue
         with xr.open_dataset(path) as ds:
             if experiment.figure == "force_error" and "force_ref" in ds and \
-                    "position" in ds:  # the single-actuator rig
+                    "jack_displacement" in ds:  # the single-actuator rig
                 signal = (ds.force - ds.force_ref) / ds.attrs["force_scale_n"]
                 label = "(F − F_ref)/(A_p P_s)"
             else:
@@ -192,15 +192,16 @@ LEGACY = ("runs/*.parquet", "runs/*.nc", "figures/*.png", "metrics.parquet", "re
 
 def reproduce(out_dir: str | Path, *, quick: bool = False, keys=None, executor=None,
               workers: int | None = None, resume: bool = False,
-              progress: bool = True) -> list[dict]:
+              progress: bool = True, settings: dict | None = None) -> list[dict]:
     """Run the experiments ``keys`` (default: all), write the reports; returns the verdicts.
 
     ``out_dir`` is written all or nothing (:mod:`hydrohex.output_folders`): the runs, the
     table, the figures and the reports are published together once all are written,
     replacing the earlier report's files (those of experiments no longer run included); a
-    failure leaves the folder as it was, the finished runs kept beside it for ``resume``."""
+    failure leaves the folder as it was, the finished runs kept beside it for ``resume``.
+    ``settings`` are added to every run's (``params``, ``params_set``: another machine)."""
     experiments = [EXPERIMENTS[k] for k in (keys or EXPERIMENTS)]
-    tasks = tasks_of(experiments, quick)
+    tasks = with_settings(tasks_of(experiments, quick), settings or {})
     start = time.perf_counter()
     with staging(out_dir, "reproduce", tasks, resume=resume, legacy=LEGACY) as stage:
         out = stage.path

@@ -1,7 +1,7 @@
 """Plant assembly, the compiled multirate engine and the result object.
 
-``tracking_metrics`` (pandas, xarray) is imported on first use, so that a run starts
-simulating without waiting for them.
+``tracking_metrics`` and ``pose_values`` (pandas, xarray) are imported on first use, so
+that a run starts simulating without waiting for them.
 """
 
 from hydrohex.blocks import BlockError
@@ -10,12 +10,12 @@ from hydrohex.simulation.run import Scenario, SimulationError, simulate
 from hydrohex.simulation.steppable import Plant
 
 __all__ = ["BlockError", "Calibration", "Plant", "Scenario", "SimulationError",
-           "calibrate_valve_offsets", "simulate", "tracking_metrics"]
+           "calibrate_valve_offsets", "pose_values", "simulate", "tracking_metrics"]
 
 
 def __getattr__(name: str):
-    if name == "tracking_metrics":
-        from hydrohex.simulation.result import tracking_metrics
+    if name in ("tracking_metrics", "pose_values"):
+        from hydrohex.simulation import result
 
-        return tracking_metrics
+        return getattr(result, name)
     raise AttributeError(f"module 'hydrohex.simulation' has no attribute {name!r}")

@@ -1,4 +1,11 @@
-"""The result of a run as an ``xarray.Dataset``, and its tracking metrics."""
+"""The result of a run as an ``xarray.Dataset``, and its tracking metrics.
+
+Every variable has one CF unit (``units``) and a ``long_name``: the platform's pose is two
+variables, ``position`` (m, over ``axis`` x, y, z) and ``attitude`` (rad, over ``angle``
+roll, pitch, yaw), its velocity ``velocity`` (m/s) and ``angular_velocity`` (rad/s, both
+over ``axis``). :func:`pose_values` joins them again into the kernels' six-vector. The
+attributes carry the run's provenance (:mod:`hydrohex.simulation.provenance`).
+"""
 
 from __future__ import annotations
 
@@ -11,9 +18,20 @@ import xarray as xr
 from hydrohex.mechanics import joint_trajectory
 from hydrohex.simulation import kernels as sk
 
-DOFS = ["x", "y", "z", "roll", "pitch", "yaw"]
-DOF_UNITS = ["m", "m", "m", "rad", "rad", "rad"]
+AXES = ["x", "y", "z"]
+ANGLES = ["roll", "pitch", "yaw"]
 LEGS = np.arange(1, 7)
+COORDS = {"leg": ("leg", LEGS, {"long_name": "leg number"}),
+          "axis": ("axis", AXES, {"long_name": "base-frame axis (x forward, y right, z down)"}),
+          "angle": ("angle", ANGLES, {"long_name": "Euler angle (roll, pitch, yaw)"})}
+
+
+def pose_values(ds: xr.Dataset, reference: bool = False) -> np.ndarray:
+    """The platform pose [x, y, z, roll, pitch, yaw] over time, (n, 6) in m and rad, from
+    ``position`` and ``attitude`` (``reference``: from ``position_ref`` and
+    ``attitude_ref``)."""
+    end = "_ref" if reference else ""
+    return np.hstack([ds[f"position{end}"].values, ds[f"attitude{end}"].values])
 
 
 def _var(dims, data, units, long_name):
@@ -72,12 +90,20 @@ def build_dataset(scn, times: np.ndarray, record: np.ndarray, ref_mech,
     pose, rate, acc = scn.trajectory.evaluate(times)
     ref = joint_trajectory(times, pose, rate, acc, ref_mech)
     r = record
+    pose, velocity = sk.REC_POSE, sk.REC_VELOCITY
     data = {
-        "pose": _var(("time", "dof"), r[:, sk.REC_POSE:sk.REC_POSE + 6], "m | rad",
-                     "true platform pose [x, y, z, roll, pitch, yaw]"),
-        "velocity": _var(("time", "dof"), r[:, sk.REC_VELOCITY:sk.REC_VELOCITY + 6],
-                         "m/s | rad/s", "true platform velocity [ċ, ω] (ω in base frame)"),
-        "pose_ref": _var(("time", "dof"), ref.pose, "m | rad", "reference pose"),
+        "position": _var(("time", "axis"), r[:, pose:pose + 3], "m",
+                         "true platform position (base frame)"),
+        "attitude": _var(("time", "angle"), r[:, pose + 3:pose + 6], "rad",
+                         "true platform attitude (Euler angles roll, pitch, yaw)"),
+        "velocity": _var(("time", "axis"), r[:, velocity:velocity + 3], "m/s",
+                         "true platform velocity (base frame)"),
+        "angular_velocity": _var(("time", "axis"), r[:, velocity + 3:velocity + 6], "rad/s",
+                                 "true platform angular velocity ω (base frame)"),
+        "position_ref": _var(("time", "axis"), ref.pose[:, :3], "m",
+                             "reference platform position"),
+        "attitude_ref": _var(("time", "angle"), ref.pose[:, 3:], "rad",
+                             "reference platform attitude"),
         "jack_length": _var(("time", "leg"), r[:, sk.REC_Q:sk.REC_Q + 6], "m",
                             "jack (gimbal to gimbal) length"),
         "jack_velocity": _var(("time", "leg"), r[:, sk.REC_QD:sk.REC_QD + 6], "m/s",
@@ -94,11 +120,7 @@ def build_dataset(scn, times: np.ndarray, record: np.ndarray, ref_mech,
             counters = np.zeros((6, sk.CNT_SIZE))
             counters[:, [sk.CNT_FIRST_CAVITATION_S, sk.CNT_FIRST_END_STOP_S]] = -1.0
         data.update(_hydraulic_vars(r, counters, scn.outer_period_s))
-    coords = {
-        "time": ("time", times, {"units": "s"}),
-        "leg": ("leg", LEGS),
-        "dof": ("dof", DOFS, {"units": " ".join(DOF_UNITS)}),
-    }
+    coords = {"time": ("time", times, {"units": "s", "long_name": "time"}), **COORDS}
     attrs = {
         "title": "hydrohex closed-loop run",
         "machine": scn.machine.name,
@@ -108,6 +130,9 @@ def build_dataset(scn, times: np.ndarray, record: np.ndarray, ref_mech,
         value = getattr(scn, f.name)
         if isinstance(value, str | int | float):
             attrs[f.name] = value
+    from hydrohex.simulation import provenance
+
+    attrs.update(provenance.attributes(scn))  # "machine": "SRS (modified)" if it is
     from hydrohex import blocks
 
     for kind in blocks.kinds():  # a user's block by its name, not its spec object

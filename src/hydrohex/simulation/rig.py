@@ -102,17 +102,34 @@ def simulate_rig(machine: MachineParameters, controller: str = "indi", *,
          "spool_position": var(rk.RIG_SPOOL, "m", "main-spool position"),
          "valve_command": var(rk.RIG_COMMAND, "1", "normalised valve command"),
          "pseudo_control": var(rk.RIG_PSEUDO_CONTROL, "Pa/s", "pseudo-control v"),
-         "position": var(rk.RIG_POSITION, "m", "jack displacement")},
-        coords={"time": ("time", t, {"units": "s"})},
-        attrs={"controller": controller, "mass_kg": mass_kg, "valve": valve, "line": line,
-               "amplitude": amplitude, "frequency_hz": frequency_hz, "period_s": period_s,
+         "jack_displacement": var(rk.RIG_POSITION, "m", "jack displacement")},
+        coords={"time": ("time", t, {"units": "s", "long_name": "time"})},
+        attrs={"title": "hydrohex single-actuator rig run", "controller": controller,
+               "mass_kg": mass_kg, "valve": valve, "line": line, "amplitude": amplitude,
+               "frequency_hz": frequency_hz, "period_s": period_s,
                "force_scale_n": float(h.act.area * belief.supply_pressure_pa)})
+    ds.attrs.update(_provenance(machine, belief, {
+        "kind": "rig", "controller": controller, "duration_s": duration_s,
+        "mass_kg": mass_kg, "amplitude": amplitude, "frequency_hz": frequency_hz,
+        "valve": valve, "line": line, "period_s": period_s, "pressure_gain": pressure_gain,
+        "indi": indi or IndiSettings(), "cdp": cdp or CdpSettings(),
+        "pid": pid or PidSettings()}))
     from hydrohex.analysis import health
 
     sup = machine.supply
     health.store(ds, *health.assess(ds, float(h.act.area * (sup.supply_pressure_pa
                                                              - sup.return_pressure_pa))))
     return ds
+
+
+def _provenance(machine: MachineParameters, belief: HydraulicBelief, settings: dict) -> dict:
+    """The rig's provenance attributes (:mod:`hydrohex.simulation.provenance`): the plant's
+    parameters, the controller's hydraulic belief, the rig's settings, the code."""
+    from hydrohex import toml_text
+    from hydrohex.simulation import provenance
+
+    return {**provenance.machine_attributes(machine, hydraulic_belief=belief),
+            "scenario_toml": toml_text.dumps(settings), **provenance.code_attributes()}
 
 
 def normalised_force_error_rms(ds: xr.Dataset, settle_s: float = 0.0) -> float:

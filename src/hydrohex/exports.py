@@ -1,0 +1,159 @@
+"""A run's dataset as files: compressed NetCDF, MATLAB ``.mat``, time-series CSV, Parquet.
+
+Every ``.nc`` hydrohex writes goes through :func:`write_netcdf` (zlib, level 4, with the
+byte shuffle: lossless; a 36 s flagship run's 30 MB become 19 MB — the signals carry
+sensor noise in every bit of a float64, which no lossless coder squeezes much further).
+
+:func:`export` writes one of :data:`FORMATS`:
+
+``nc``
+    The dataset itself (every variable, coordinate and attribute), compressed.
+``mat``
+    For MATLAB (``scipy.io.savemat``, format 5): one struct per variable with the fields
+    ``data`` (time down the rows), ``units``, ``long_name`` and ``dims`` (a cell array of
+    the dimension names), one struct per coordinate (``leg``, ``axis``, ``angle`` as cell
+    arrays of text) and ``attributes``, a struct of the dataset's attributes (the
+    provenance: ``parameters_toml``, ``scenario_toml``, ``hydrohex_version``, …).
+    ``s = load("run.mat"); plot(s.time.data, s.force.data(:, 1))``.
+``csv``
+    The time series, one column per variable and leg / axis / angle, the unit in the
+    header: ``time [s]``, ``force_leg1 [N]``, ``position_z [m]``, ``attitude_pitch [rad]``
+    …; floats written exactly (shortest round-trip text). The per-leg counters
+    (``cavitation_count``, …) and the attributes are no time series: they are in the other
+    formats.
+``parquet``
+    The same table, the columns named without the unit; each column's ``units`` and
+    ``long_name`` in its field metadata, and the file's metadata ``hydrohex`` a JSON
+    document of the attributes and the per-leg variables.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+FORMATS = ("nc", "mat", "csv", "parquet")
+COMPRESSION = {"zlib": True, "complevel": 4, "shuffle": True}
+
+
+def write_netcdf(ds, path: str | Path) -> Path:
+    """Write ``ds`` to ``path`` as NetCDF-4, every numeric variable zlib-compressed."""
+    encoding = {name: dict(COMPRESSION) for name, v in ds.variables.items()
+                if v.dtype.kind in "fiub" and v.ndim > 0}
+    ds.to_netcdf(path, encoding=encoding)
+    return Path(path)
+
+
+def _columns(ds) -> list[tuple[str, str, np.ndarray, dict]]:
+    """The time series of ``ds``: (column, variable, values, attributes) per column."""
+    out = [("time", "time", ds.time.values, dict(ds.time.attrs))]
+    for name, v in ds.data_vars.items():
+        if not v.dims or v.dims[0] != "time" or v.ndim > 2:
+            continue
+        if v.ndim == 1:
+            out.append((name, name, v.values, dict(v.attrs)))
+            continue
+        other = v.dims[1]
+        for k, label in enumerate(ds[other].values):
+            suffix = f"leg{label}" if other == "leg" else str(label)
+            out.append((f"{name}_{suffix}", name, v.values[:, k], dict(v.attrs)))
+    return out
+
+
+def time_table(ds, units_in_names: bool = False):
+    """The dataset's time series as a wide ``pandas.DataFrame`` (see the module's text)."""
+    import pandas as pd
+
+    columns = {}
+    for column, _, values, attrs in _columns(ds):
+        unit = attrs.get("units", "")
+        columns[f"{column} [{unit}]" if units_in_names and unit else column] = values
+    return pd.DataFrame(columns)
+
+
+def _per_leg(ds) -> dict:
+    return {name: {"dims": list(v.dims), "values": v.values.tolist(), **_text(v.attrs)}
+            for name, v in ds.data_vars.items() if "time" not in v.dims}
+
+
+def _text(attrs: dict) -> dict:
+    """Attributes as JSON-able values."""
+    out = {}
+    for key, value in attrs.items():
+        out[key] = value.item() if isinstance(value, np.generic) else (
+            value.tolist() if isinstance(value, np.ndarray) else value)
+    return out
+
+
+def write_csv(ds, path: str | Path) -> Path:
+    time_table(ds, units_in_names=True).to_csv(path, index=False)
+    return Path(path)
+
+
+def write_parquet(ds, path: str | Path) -> Path:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    cols = _columns(ds)
+    table = pa.Table.from_pandas(time_table(ds), preserve_index=False)
+    fields = [table.schema.field(i).with_metadata(
+        {"units": attrs.get("units", ""), "long_name": attrs.get("long_name", ""),
+         "variable": variable}) for i, (_, variable, _, attrs) in enumerate(cols)]
+    meta = {"hydrohex": json.dumps({"attributes": _text(ds.attrs), "per_leg": _per_leg(ds)})}
+    table = table.cast(pa.schema(fields, metadata=meta))
+    pq.write_table(table, path, compression="zstd")
+    return Path(path)
+
+
+def _cell(values) -> np.ndarray:
+    out = np.empty(len(values), dtype=object)
+    out[:] = [str(v) for v in values]
+    return out
+
+
+def write_mat(ds, path: str | Path) -> Path:
+    from scipy.io import savemat
+
+    content: dict = {}
+    for name, v in ds.coords.items():
+        data = _cell(v.values) if v.dtype.kind in "OUS" else v.values
+        content[name] = {"data": data, "units": v.attrs.get("units", ""),
+                         "long_name": v.attrs.get("long_name", ""), "dims": _cell(v.dims)}
+    for name, v in ds.data_vars.items():
+        content[name] = {"data": v.values, "units": v.attrs.get("units", ""),
+                         "long_name": v.attrs.get("long_name", ""), "dims": _cell(v.dims)}
+    content["attributes"] = {k: (str(v) if isinstance(v, str) else v)
+                             for k, v in _text(ds.attrs).items()}
+    savemat(path, content, appendmat=False, long_field_names=True, oned_as="column",
+            do_compression=True)
+    return Path(path)
+
+
+WRITERS = {"nc": write_netcdf, "mat": write_mat, "csv": write_csv, "parquet": write_parquet}
+
+
+def check_formats(formats) -> list[str]:
+    """The formats of ``--format`` (``nc,mat`` or a list), each known; in the given order,
+    without repeats."""
+    names = [formats] if isinstance(formats, str) else list(formats)
+    out: list[str] = []
+    for item in names:
+        for name in (part.strip().lower().lstrip(".") for part in str(item).split(",")):
+            if name not in FORMATS:
+                raise ValueError(f"--format {name or item!r}: unknown format; valid: "
+                                 f"{', '.join(FORMATS)}")
+            if name not in out:
+                out.append(name)
+    return out
+
+
+def export(ds, path: str | Path, fmt: str | None = None) -> Path:
+    """Write ``ds`` to ``path`` in ``fmt`` (default: from the suffix: ``.nc``, ``.mat``,
+    ``.csv``, ``.parquet``)."""
+    path = Path(path)
+    fmt = fmt or path.suffix.lstrip(".").lower()
+    if fmt not in WRITERS:
+        raise ValueError(f"{path}: unknown format {fmt!r}; valid: {', '.join(FORMATS)}")
+    return WRITERS[fmt](ds, path)
