@@ -1,8 +1,9 @@
 """A run's dataset as files: compressed NetCDF, MATLAB ``.mat``, time-series CSV, Parquet.
 
 Every ``.nc`` hydrohex writes goes through :func:`write_netcdf` (zlib, level 4, with the
-byte shuffle: lossless; a 36 s flagship run's 30 MB become 19 MB — the signals carry
-sensor noise in every bit of a float64, which no lossless coder squeezes much further).
+byte shuffle: lossless; a 36 s flagship run's 30.0 MB become 18.7 MB: the low mantissa
+bits of simulated, noisy float64 signals are random to any lossless coder, and zlib's
+level 9 gains less than 1 % more).
 
 :func:`export` writes one of :data:`FORMATS`:
 
