@@ -124,7 +124,7 @@ def test_scenario_file_runs(tmp_path, capsys):
 
 
 def test_every_command_has_help_with_an_example(capsys):
-    for command in ("run", "experiment", "sweep", "reproduce", "analyze", "params"):
+    for command in ("run", "experiment", "sweep", "reproduce", "analyze", "params", "export"):
         with pytest.raises(SystemExit):
             main([command, "--help"])
         assert "example:" in capsys.readouterr().out

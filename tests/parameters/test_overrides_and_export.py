@@ -226,3 +226,92 @@ def test_every_command_refuses_an_unknown_set_key_in_one_line(argv, flag, names,
                                                  if argv[0] != "params" else [])], capsys)
     assert_one_line_error(code, err, *names)
     assert not (tmp_path / "o").exists() and not (tmp_path / "never.toml").exists()
+
+
+# ------------------------------------------------------------ the commands use them
+
+LIGHT_LEGS = 'base = "srs"\n[legs]\ncylinder_mass_kg = 1.0\npiston_mass_kg = 1.0\n'
+
+
+def _eigenvalues(argv, capsys) -> list[float]:
+    assert cli.main(["analyze", "eigenvalues", *argv]) == 0
+    text = capsys.readouterr().out
+    return [float(v) for v in text.split(": ", 1)[1].split(";")[0].split(", ")]
+
+
+def test_analyze_takes_params_and_set(tmp_path, capsys):
+    """With (almost) massless legs the legless belief is the truth: Ĝ G⁻¹ → I."""
+    (tmp_path / "light.toml").write_text(LIGHT_LEGS)
+    srs = _eigenvalues([], capsys)
+    light = _eigenvalues(["--params", str(tmp_path / "light.toml")], capsys)
+    assert light == _eigenvalues(["--set", "legs.cylinder_mass_kg=1.0",
+                                  "--set", "legs.piston_mass_kg=1.0"], capsys)
+    assert max(abs(v - 1) for v in light) < 0.2 * min(abs(v - 1) for v in srs)
+
+
+def test_experiment_sweep_and_reproduce_hand_the_set_to_every_run(tmp_path, monkeypatch,
+                                                                   capsys):
+    import hydrohex.experiments as experiments
+    from hydrohex.report import reproduce as rp
+
+    seen = []
+
+    def stop(tasks, *args, **kwargs):
+        seen.append(tasks)
+        raise RuntimeError("stopped by the test")
+
+    def stop_reproduce(out, **kwargs):
+        seen.append(kwargs["settings"])
+        raise RuntimeError("stopped by the test")
+
+    monkeypatch.setattr(experiments, "run_sweep", stop)
+    monkeypatch.setattr(rp, "reproduce", stop_reproduce)
+    (tmp_path / "light.toml").write_text(LIGHT_LEGS)
+    flags = ["--params", str(tmp_path / "light.toml"), "--set", "platform.mass_kg=4221.7"]
+    for command in (["experiment", "O3"], ["sweep", "F6", "--repetitions", "2"],
+                    ["reproduce"]):
+        assert cli.main([*command, "--quick", *flags, "--output", str(tmp_path / "o")]) == 2
+        assert "stopped by the test" in capsys.readouterr().err
+    expected = {"params": str(tmp_path / "light.toml"),
+                "params_set": {"platform.mass_kg": 4221.7}}
+    experiment, sweep, report = seen
+    assert experiment and sweep and report == expected
+    for task in (*experiment, *sweep):
+        assert {k: task.settings[k] for k in expected} == expected
+
+
+def test_runs_of_every_kind_build_their_machine_from_params_set():
+    from hydrohex.experiments.runs import build_scenario, execute
+
+    soft = {"params_set": {"oil": {"bulk_modulus_pa": 1.2e9}}}  # a TOML table, nested
+    scn = build_scenario({"actuator": "hydraulic", **soft})
+    assert scn.machine.oil.bulk_modulus_pa == 1.2e9 == scn.hydraulic_belief.bulk_modulus_pa
+    light = {"params_set": {"legs.cylinder_mass_kg": 1.0, "legs.piston_mass_kg": 1.0}}
+    mimo = execute({"kind": "mimo", "mass_belief_scale": 1.0, **light})[0]
+    assert abs(mimo["eigenvalue_max"] - 1) < 0.02
+    assert execute({"kind": "mimo", "mass_belief_scale": 1.0})[0]["eigenvalue_max"] > 1.1
+    rig = execute({"kind": "rig", "duration_s": 0.1, "valve": "ideal", **soft})[1]
+    assert rig.attrs["machine"] == "SRS (modified)"
+    assert parameters_from_toml(rig.attrs["parameters_toml"]).oil.bulk_modulus_pa == 1.2e9
+    assert tomllib.loads(rig.attrs["settings_toml"])["params_set"] == soft["params_set"]
+    with pytest.raises(ParameterError, match=r"settings: params_set oil\.bulk: unknown key"):
+        execute({"kind": "mimo", "params_set": {"oil.bulk": 1.0}})
+
+
+def test_a_scenario_file_takes_params_set_and_the_flag_wins(tmp_path, capsys):
+    scenario = tmp_path / "soft.toml"
+    scenario.write_text('actuator = "force_source"\nprofile = "profile1"\nduration_s = 0.2\n'
+                        'compare_with = "none"\n'
+                        '[params_set]\n"oil.bulk_modulus_pa" = 1.2e9\n'
+                        '"platform.mass_kg" = 4100.0\n')
+    out = tmp_path / "out"
+    assert cli.main(["run", "--scenario", str(scenario), "--set", "platform.mass_kg=4200.0",
+                     "--no-progress", "--output", str(out)]) == 0
+    assert "SRS (modified) on profile1" in " ".join(capsys.readouterr().out.split())
+    import xarray as xr
+
+    with xr.open_dataset(out / "run.nc") as ds:
+        plant = parameters_from_toml(ds.attrs["parameters_toml"])
+        settings = tomllib.loads(ds.attrs["settings_toml"])
+    assert (plant.oil.bulk_modulus_pa, plant.platform.mass_kg) == (1.2e9, 4200.0)
+    assert settings["params_set"] == {"oil.bulk_modulus_pa": 1.2e9, "platform.mass_kg": 4200.0}
