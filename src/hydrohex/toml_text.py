@@ -5,7 +5,8 @@ infinities as TOML's ``nan``, ``inf``), arrays (lists, tuples, numpy arrays), ne
 mappings (tables), lists of mappings (arrays of tables) and dataclasses (tables of their
 fields) — such that ``tomllib.loads(dumps(data))`` gives the same values back: floats are
 written with ``repr``, which round-trips every float64 exactly. TOML has no null: a key
-whose value is ``None`` is left out. Anything else is written as the text of its ``repr``.
+whose value is ``None`` is written as a comment (``# key = none``), so the text still says
+so, and reads back without the key. Anything else is written as the text of its ``repr``.
 """
 
 from __future__ import annotations
@@ -77,12 +78,12 @@ def value_text(value: Any) -> str:
 
 
 def _table(lines: list[str], path: list[str], table: Mapping, header: bool) -> None:
-    items = {str(k): _plain(v) for k, v in table.items() if _plain(v) is not None}
+    items = {str(k): _plain(v) for k, v in table.items()}
     plain = {k: v for k, v in items.items() if not (_is_table(v) or _is_table_array(v))}
     if header:
         lines.append(f"[{'.'.join(_key(p) for p in path)}]")
     for k, v in plain.items():
-        lines.append(f"{_key(k)} = {value_text(v)}")
+        lines.append(f"# {_key(k)} = none" if v is None else f"{_key(k)} = {value_text(v)}")
     for k, v in items.items():
         if _is_table(v):
             if lines:
