@@ -713,30 +713,10 @@ def _params(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
-    import xarray as xr
+    from hydrohex.exports import convert
 
-    from hydrohex import exports
-    from hydrohex.output_folders import atomic_write
-
-    formats = exports.check_formats(args.formats)
-    if args.output is not None and len(formats) > 1:
-        raise ValueError(f"--output {args.output}: one file, but {len(formats)} formats; "
-                         "leave --output out to write each beside the result")
-    if not args.result.is_file():
-        raise ValueError(f"{args.result}: no such result file (a run's .nc)")
-    try:
-        ds = xr.load_dataset(args.result)
-    except Exception as exc:  # not NetCDF, truncated, …: one line naming the file
-        raise ValueError(f"{args.result}: not a readable NetCDF result ({type(exc).__name__}"
-                         f": {exc})") from None
-    written = []
-    for fmt in formats:
-        path = args.output or args.result.with_suffix(f".{fmt}")
-        if path.resolve() == args.result.resolve():
-            raise ValueError(f"{path}: is the result itself; give --output")
-        atomic_write(path, lambda p, f=fmt: exports.export(ds, p, f))
-        written.append(str(path))
-    print(f"wrote {', '.join(written)}")
+    written = convert(args.result, args.formats, args.output)
+    print(f"wrote {', '.join(map(str, written))}")
     return 0
 
 

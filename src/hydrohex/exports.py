@@ -158,3 +158,35 @@ def export(ds, path: str | Path, fmt: str | None = None) -> Path:
     if fmt not in WRITERS:
         raise ValueError(f"{path}: unknown format {fmt!r}; valid: {', '.join(FORMATS)}")
     return WRITERS[fmt](ds, path)
+
+
+def convert(result: str | Path, formats, output: str | Path | None = None) -> list[Path]:
+    """``hydrohex export``: a result file (a run's ``.nc``) written in ``formats``, each
+    beside it with the format's suffix (or to ``output``, for one format); the files
+    written. Every bad input is one ``ValueError`` naming it."""
+    from hydrohex.output_folders import atomic_write
+
+    result = Path(result)
+    formats = check_formats(formats)
+    if output is not None and len(formats) > 1:
+        raise ValueError(f"--output {output}: one file, but {len(formats)} formats; leave "
+                         "--output out to write each beside the result")
+    if not result.is_file():
+        raise ValueError(f"{result}: no such result file (a run's .nc)")
+    import xarray as xr
+
+    try:
+        ds = xr.load_dataset(result)
+    except Exception as exc:  # not NetCDF, truncated, …: one line naming the file
+        raise ValueError(f"{result}: not a readable NetCDF result ({type(exc).__name__}: "
+                         f"{exc})") from None
+    written = []
+    for fmt in formats:
+        path = Path(output) if output is not None else result.with_suffix(f".{fmt}")
+        if path.resolve() == result.resolve():
+            raise ValueError(f"{path}: is the result itself; give --output")
+        if path.is_dir():
+            raise ValueError(f"--output {path}: is a folder; give the file to write")
+        atomic_write(path, lambda p, f=fmt: export(ds, p, f))
+        written.append(path)
+    return written

@@ -84,6 +84,12 @@ def label(machine: MachineParameters) -> str:
 
     for name in BUILTIN_SETS:
         builtin = _builtin(name)
-        if machine.name == builtin.name and machine != builtin:
+        if machine.name != builtin.name:
+            continue
+        try:
+            differs = bool(machine != builtin)
+        except (ValueError, TypeError):  # numpy arrays in its fields: compare the values
+            differs = digest(machine) != digest(builtin)
+        if differs:
             return f"{machine.name} (modified)"
     return machine.name
