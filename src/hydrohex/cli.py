@@ -1,4 +1,5 @@
-"""The ``hydrohex`` command line: run, experiment, sweep, reproduce, analyze, params.
+"""The ``hydrohex`` command line: run, experiment, sweep, reproduce, analyze, animate,
+params.
 
 Every error ends in one line ``hydrohex: error: …`` naming what is wrong, and exit code 2.
 """
@@ -41,6 +42,11 @@ EXAMPLES = {
                "  hydrohex analyze indi --alpha 0.55\n"
                "  hydrohex analyze bode --line none",
     "params": "hydrohex params show\n  hydrohex params check my_machine.toml",
+    "animate": "hydrohex animate hydrohex-output/profile1/run.nc   # run.gif and "
+               "run_workspace.png beside it\n"
+               "  hydrohex animate run.nc --start 15 --end 25 --speed 0.5 --output heave.gif\n"
+               "  hydrohex animate run.nc --still 17.5 --output frame.png\n"
+               "  hydrohex animate run.nc --workspace",
 }
 
 
@@ -135,10 +141,38 @@ def _build_parser() -> argparse.ArgumentParser:
     an.add_argument("--alpha", type=float, default=1.0, help="α = Ĝ/G of the SISO loop")
     an.add_argument("--output", type=_folder, default=Path("hydrohex-output"), metavar="DIR")
 
+    _animate_parser(sub)
+
     pa = _sub(sub, "params", "print or validate a parameter file")
     pa.add_argument("action", choices=("show", "check"))
     pa.add_argument("source", nargs="?", default="srs", help="'srs' or a TOML file")
     return parser
+
+
+def _animate_parser(sub) -> None:
+    an = _sub(sub, "animate", "a 3-D view of a run: an animation (GIF; MP4 with ffmpeg) of "
+                              "the platform, legs and jack strokes with the reference "
+                              "ghosted, and a workspace figure (headless)")
+    an.add_argument("result", type=Path, metavar="RESULT.nc",
+                    help="a run's result (hydrohex run writes run.nc), or its folder")
+    an.add_argument("--output", type=Path, default=None, metavar="FILE",
+                    help="the animation, .gif or .mp4 (default: RESULT with .gif, beside "
+                         "it); the workspace figure goes beside it as <name>_workspace.png")
+    an.add_argument("--fps", type=float, default=20.0, help="frames per second (default 20)")
+    an.add_argument("--speed", type=float, default=1.0,
+                    help="playback speed: 2 plays the run twice as fast (default 1)")
+    an.add_argument("--start", type=float, default=None, metavar="S",
+                    help="first simulated time shown (s; default: the record's start)")
+    an.add_argument("--end", type=float, default=None, metavar="S",
+                    help="last simulated time shown (s; default: the record's end)")
+    an.add_argument("--params", default=None, metavar="TOML",
+                    help="the machine the run was made with: 'srs' (default) or a TOML file")
+    only = an.add_mutually_exclusive_group()
+    only.add_argument("--workspace", action="store_true",
+                      help="only the workspace figure (--output: its .png/.pdf/.svg)")
+    only.add_argument("--still", type=float, default=None, metavar="S",
+                      help="only the frame at S seconds, as an image (--output: .png/.pdf/.svg)")
+    an.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
 # ---------------------------------------------------------------------------- run
@@ -597,6 +631,30 @@ def _bode(args: argparse.Namespace) -> None:
     print(f"{found}; wrote {path}")
 
 
+def _animate(args: argparse.Namespace) -> int:
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from hydrohex.report.animate import plan_view
+
+    with Progress(TextColumn("[bold]rendering"), BarColumn(),
+                  TextColumn("{task.completed}/{task.total} frames"), TimeRemainingColumn(),
+                  transient=True, disable=args.no_progress) as bar:
+        task = bar.add_task("frames", total=None)
+        plan = plan_view(args.result, args.output, fps=args.fps, speed=args.speed,
+                         start_s=args.start, end_s=args.end, params=args.params,
+                         workspace_only=args.workspace, still_s=args.still,
+                         on_frame=lambda n: bar.update(task, completed=n + 1))
+        bar.update(task, total=plan.frames or 1)
+        for text in plan.warnings:
+            bar.console.print(f"[bold yellow]warning[/]: {text}", highlight=False,
+                              soft_wrap=True)
+        wall = time.perf_counter()
+        publish(plan.folder, f"animate {next(iter(plan.files))}", plan.files)
+    names = " and ".join(str(plan.folder / name) for name in plan.files)
+    print(f"wrote {names} ({plan.summary}; {time.perf_counter() - wall:.1f} s)")
+    return 0
+
+
 def _params(args: argparse.Namespace) -> int:
     import dataclasses
 
@@ -625,7 +683,7 @@ def main(argv: list[str] | None = None) -> int:
 
     args = _build_parser().parse_args(argv)
     commands = {"run": _run, "experiment": _experiment, "reproduce": _reproduce,
-                "analyze": _analyze, "params": _params,
+                "analyze": _analyze, "params": _params, "animate": _animate,
                 "sweep": lambda a: _experiment(a, 1 if a.repetitions is None else a.repetitions)}
     try:
         return commands[args.command](args)

@@ -27,6 +27,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple
 
 import matplotlib
 
@@ -76,11 +77,12 @@ def check_output(path: Path, fps: float) -> None:
 class _View:
     """The figure of one frame: its artists are made once and moved by :meth:`show`."""
 
-    def __init__(self, scene: Scene, title: str) -> None:
+    def __init__(self, scene: Scene, title: str, extent: Scene | None = None) -> None:
         self.scene, self._background = scene, None
+        self.extent = scene if extent is None else extent
         self.fig = Figure(figsize=(SIZE_PX[0] / DPI, SIZE_PX[1] / DPI), dpi=DPI)
         FigureCanvasAgg(self.fig)
-        self.ax = self.fig.add_axes((-0.02, 0.06, 0.76, 0.86), projection="3d")
+        self.ax = self.fig.add_axes((-0.02, 0.09, 0.76, 0.83), projection="3d")
         self.ax.computed_zorder = False  # drawn in this order: base, legs, platform, ghost
         self._axes()
         self._artists()
@@ -97,7 +99,8 @@ class _View:
                       fontsize=8, color="#444444", linespacing=1.4)
 
     def _axes(self) -> None:
-        s, ax = self.scene, self.ax
+        """Fixed limits: every position of the :attr:`extent` (the whole animation)."""
+        s, ax = self.extent, self.ax
         points = np.concatenate([s.upper.reshape(-1, 3), s.lower] + (
             [s.upper_ref.reshape(-1, 3)] if s.upper_ref is not None else []))
         lo, hi = points.min(axis=0), points.max(axis=0)
@@ -231,7 +234,8 @@ class _View:
 
 def _readout(pose: np.ndarray) -> str:
     """The pose in mm and degrees, two lines."""
-    mm, deg = 1e3 * pose[:3], np.degrees(pose[3:])
+    mm = np.round(1e3 * pose[:3]) + 0.0  # + 0.0: no "-0"
+    deg = np.round(np.degrees(pose[3:]), 1) + 0.0
     return (f"x {mm[0]:+6.0f}  y {mm[1]:+6.0f}  z {mm[2]:+6.0f} mm\n"
             f"roll {deg[0]:+5.1f}  pitch {deg[1]:+5.1f}  yaw {deg[2]:+5.1f}°")
 
@@ -252,25 +256,29 @@ def title_of(attrs: dict) -> str:
     return " · ".join(str(p) for p in parts if p)
 
 
-def render_still(scene: Scene, path: str | Path, title: str = "", frame: int = 0) -> Path:
-    """Save frame ``frame`` of ``scene`` as an image (PNG, PDF, SVG by the suffix)."""
-    view = _View(scene, title)
+def render_still(scene: Scene, path: str | Path, title: str = "", frame: int = 0,
+                 extent: Scene | None = None) -> Path:
+    """Save frame ``frame`` of ``scene`` as an image (PNG, PDF, SVG by the suffix), in the
+    axis limits of ``extent`` (default: of ``scene``)."""
+    view = _View(scene, title, extent)
     view.show(frame)
     view.fig.savefig(path, dpi=DPI)
     return Path(path)
 
 
 def render_animation(scene: Scene, path: str | Path, fps: float, title: str = "",
-                     on_frame: Callable[[int], object] | None = None) -> float:
+                     on_frame: Callable[[int], object] | None = None,
+                     extent: Scene | None = None) -> float:
     """Write ``scene`` as an animation at ``fps`` frames per second: a GIF (Pillow) or an
-    MP4 (ffmpeg), by the suffix of ``path``; the wall time in s."""
+    MP4 (ffmpeg), by the suffix of ``path``, in the axis limits of ``extent`` (default:
+    of ``scene``); the wall time in s."""
     path = Path(path)
     check_output(path, fps)
     if scene.frames > MAX_FRAMES:
         raise ValueError(f"{scene.frames} frames: more than {MAX_FRAMES}; shorten the "
                          "window (--start/--end), raise --speed or lower --fps")
     wall = time.perf_counter()
-    view = _View(scene, title)
+    view = _View(scene, title, extent)
     if path.suffix.lower() == ".gif":
         _write_gif(view, path, fps, on_frame)
     else:
@@ -326,8 +334,94 @@ def _palette(samples: list):
     mosaic = Image.new("RGB", (width, height * len(samples)))
     for i, image in enumerate(samples):
         mosaic.paste(image, (0, i * height))
-    rest = mosaic.quantize(256 - len(fixed), method=Image.Quantize.MEDIANCUT,
-                           dither=Image.Dither.NONE).getpalette()[:3 * (256 - len(fixed))]
+    fitted = np.array(mosaic.quantize(256 - len(fixed), method=Image.Quantize.MEDIANCUT,
+                                      dither=Image.Dither.NONE).getpalette(),
+                      dtype=int)[:3 * (256 - len(fixed))].reshape(-1, 3)
+    # fitted colours close to one of ours dropped: Pillow maps a pixel to a palette entry
+    # through a cache of reduced precision, where such a neighbour could win
+    near = np.abs(fitted[:, None, :] - fixed[None, :, :].astype(int)).max(axis=-1).min(axis=1)
+    colours = np.concatenate([fixed, fitted[near > 8].astype(np.uint8)])
+    colours = np.concatenate([colours, np.repeat(fixed[:1], 256 - len(colours), axis=0)])
     palette = Image.new("P", (1, 1))
-    palette.putpalette(fixed.ravel().tolist() + rest)
+    palette.putpalette(colours.ravel().tolist())
     return palette
+
+
+# ---------------------------------------------------------------------------- the command
+
+STILL_FORMATS = (".png", ".pdf", ".svg")
+
+
+class ViewPlan(NamedTuple):
+    """What ``hydrohex animate`` writes: ``files`` (name in ``folder`` → writer of a
+    path, for :func:`hydrohex.output_folders.publish`), the frames to render, a note of
+    what was written and warnings about the input."""
+
+    folder: Path
+    files: dict
+    frames: int
+    summary: str
+    warnings: list
+
+
+def plan_view(result: str | Path, output: str | Path | None = None, *, fps: float = 20.0,
+              speed: float = 1.0, start_s: float | None = None, end_s: float | None = None,
+              params: str | Path | None = None, workspace_only: bool = False,
+              still_s: float | None = None,
+              on_frame: Callable[[int], object] | None = None) -> ViewPlan:
+    """Check every option and read the result, then plan the files of ``hydrohex
+    animate``: the animation (``output``, .gif or .mp4; default the result's name with
+    .gif, beside it) and the workspace figure beside it (``<stem>_workspace.png``); with
+    ``workspace_only`` the figure alone (``output`` names it); with ``still_s`` one frame,
+    at that time, as an image (``output``: .png, .pdf or .svg)."""
+    from hydrohex.parameters import load_parameters
+    from hydrohex.report import scene as sc
+    from hydrohex.report import workspace as ws
+
+    ds, path = sc.read_result(result)
+    kind = "still" if still_s is not None else "workspace" if workspace_only else "animation"
+    default = {"still": f"{path.stem}_t{still_s:g}s.png" if still_s is not None else "",
+               "workspace": f"{path.stem}_workspace.png", "animation": f"{path.stem}.gif"}
+    out = Path(output) if output is not None else path.parent / default[kind]
+    if kind == "animation":
+        fps = gif_fps(fps) if out.suffix.lower() == ".gif" and fps > 0 else fps
+        check_output(out, fps)
+        times = sc.frame_times(ds, fps, speed, start_s, end_s)
+        if times.size > MAX_FRAMES:
+            raise ValueError(f"{times.size} frames: more than {MAX_FRAMES}; shorten the "
+                             "window (--start/--end), raise --speed or lower --fps")
+    elif out.suffix.lower() not in STILL_FORMATS:
+        raise ValueError(f"--output {out}: the name must end in .png, .pdf or .svg")
+    machine = load_parameters(params or "srs")
+    warnings = _warnings(ds, path, machine, params)
+    title = title_of(ds.attrs)
+    files, folder = {}, out.parent
+    extent = sc.build_scene(ds, machine, sc.record_times(ds, start_s, end_s, 500))
+    if kind == "still":  # framed as the animation of the window
+        scene = sc.build_scene(ds, machine, np.array([sc.check_time(ds, "--still", still_s)]))
+        files[out.name] = lambda p: render_still(scene, p, title, extent=extent)
+        return ViewPlan(folder, files, 1, f"the frame at {still_s:g} s", warnings)
+    if kind == "animation":  # the first file names the command's files in the folder
+        scene = sc.build_scene(ds, machine, times)
+        files[out.name] = lambda p: render_animation(scene, p, fps, title, on_frame, extent)
+    ws_name = out.name if kind == "workspace" else f"{out.stem}_workspace.png"
+    track = sc.build_scene(ds, machine, sc.record_times(ds, start_s, end_s))
+    files[ws_name] = lambda p: ws.workspace_figure(track, p, title)
+    if kind == "workspace":
+        return ViewPlan(folder, files, 0, "the workspace figure", warnings)
+    return ViewPlan(folder, files, scene.frames,
+                    f"{scene.frames} frames, {times[-1] - times[0]:.2f} s of the run from "
+                    f"{times[0]:.2f} s at {fps:.3g} frames/s and {speed:g}× speed", warnings)
+
+
+def _warnings(ds, path: Path, machine, params) -> list:
+    """The result was run on another machine than the one drawn?"""
+    from hydrohex.report import scene as sc
+
+    mismatch = sc.geometry_mismatch_m(ds, machine)
+    if mismatch <= 1e-3:
+        return []
+    ran = ds.attrs.get("machine", "?")
+    return [f"{path}: its jack lengths differ by up to {1e3 * mismatch:.0f} mm from those "
+            f"of the geometry drawn ({params or 'srs'}, machine {machine.name!r}; the run's: "
+            f"{ran!r}); give the run's parameter file with --params"]

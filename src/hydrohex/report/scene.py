@@ -106,6 +106,7 @@ class Scene:
     """The machine at each frame's time, in the base frame (m).
 
     ``upper`` (frames, 6, 3) are the upper gimbals, ``lower`` (6, 3) the lower ones,
+    ``upper_local`` (6, 3) the upper ones in the platform frame,
     ``lengths`` (frames, 6) the jack lengths, ``rotation`` (frames, 3, 3) the platform's
     attitude (platform-frame vectors to the base frame: its columns are the platform's axes);
     the ``*_ref`` arrays the same for the reference pose (None when the result has
@@ -116,6 +117,7 @@ class Scene:
     pose: np.ndarray
     upper: np.ndarray
     lower: np.ndarray
+    upper_local: np.ndarray
     lengths: np.ndarray
     rotation: np.ndarray
     pose_ref: np.ndarray | None
@@ -171,7 +173,8 @@ def build_scene(ds: xr.Dataset, machine, times_s: np.ndarray) -> Scene:
         pose_ref = _interp(times_s, t, ref)
         upper_ref, lengths_ref, _ = _legs(pose_ref, mech)
     s = machine.stroke
-    return Scene(times_s, pose, upper, np.asarray(mech.lower, dtype=float), lengths, rotation,
+    return Scene(times_s, pose, upper, np.asarray(mech.lower, dtype=float),
+                 np.asarray(mech.upper, dtype=float), lengths, rotation,
                  pose_ref, upper_ref, lengths_ref, s.jack_length_min_m, s.jack_length_max_m,
                  s.buffer_length_m)
 
@@ -191,20 +194,37 @@ def geometry_mismatch_m(ds: xr.Dataset, machine) -> float:
     return float(np.max(np.abs(lengths - stored)))
 
 
+def record_times(ds: xr.Dataset, start_s: float | None, end_s: float | None,
+                 most: int = 4000) -> np.ndarray:
+    """The record's times from ``start_s`` to ``end_s`` (default: all), thinned evenly to
+    at most ``most``."""
+    t = np.asarray(ds.time.values, dtype=float)
+    frame_times(ds, 1.0, 1.0, start_s, end_s)  # the same checks of the window
+    lo = t[0] if start_s is None else start_s
+    hi = t[-1] if end_s is None else end_s
+    t = t[(t >= lo) & (t <= hi)]
+    return t[np.unique(np.linspace(0, t.size - 1, min(t.size, most)).round().astype(int))]
+
+
+def check_time(ds: xr.Dataset, name: str, value: float | None,
+               default: float | None = None) -> float:
+    """``value`` (s; None: ``default``), refused outside the record (one line)."""
+    t = ds.time.values
+    value = default if value is None else float(value)
+    if not (math.isfinite(value) and t[0] <= value <= t[-1]):
+        raise ValueError(f"{name} {value:g}: outside the record ({t[0]:g} … {t[-1]:g} s)")
+    return value
+
+
 def frame_times(ds: xr.Dataset, fps: float, speed: float, start_s: float | None,
                 end_s: float | None) -> np.ndarray:
     """The simulated times of the frames: every ``speed / fps`` seconds of the run from
     ``start_s`` to ``end_s`` (default: the whole record)."""
-    t = ds.time.values
-    first, last = float(t[0]), float(t[-1])
     for name, value in (("--fps", fps), ("--speed", speed)):
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"{name} {value:g}: must be a positive number")
-    start = first if start_s is None else float(start_s)
-    end = last if end_s is None else float(end_s)
-    for name, value in (("--start", start), ("--end", end)):
-        if not (math.isfinite(value) and first <= value <= last):
-            raise ValueError(f"{name} {value:g}: outside the record ({first:g} … {last:g} s)")
+    start = check_time(ds, "--start", start_s, float(ds.time.values[0]))
+    end = check_time(ds, "--end", end_s, float(ds.time.values[-1]))
     if end <= start:
         raise ValueError(f"--end {end:g} must be after --start {start:g}")
     step = speed / fps
