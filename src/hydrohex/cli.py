@@ -150,15 +150,17 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 def _animate_parser(sub) -> None:
-    an = _sub(sub, "animate", "a 3-D view of a run: an animation (GIF; MP4 with ffmpeg) of "
-                              "the platform, legs and jack strokes with the reference "
-                              "ghosted, and a workspace figure (headless)")
+    an = _sub(sub, "animate", "animate a run in 3-D (GIF, or MP4 with ffmpeg): platform, legs "
+                              "and jack strokes, the reference ghosted; and its workspace "
+                              "figure")
     an.add_argument("result", type=Path, metavar="RESULT.nc",
                     help="a run's result (hydrohex run writes run.nc), or its folder")
     an.add_argument("--output", type=Path, default=None, metavar="FILE",
                     help="the animation, .gif or .mp4 (default: RESULT with .gif, beside "
                          "it); the workspace figure goes beside it as <name>_workspace.png")
-    an.add_argument("--fps", type=float, default=20.0, help="frames per second (default 20)")
+    an.add_argument("--fps", type=float, default=20.0,
+                    help="frames per second (default 20; a GIF's frame lasts whole "
+                         "hundredths of a second, so 15 plays as 14.3)")
     an.add_argument("--speed", type=float, default=1.0,
                     help="playback speed: 2 plays the run twice as fast (default 1)")
     an.add_argument("--start", type=float, default=None, metavar="S",

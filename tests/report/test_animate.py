@@ -109,6 +109,18 @@ def test_the_platform_rises_in_the_frames_as_the_run_heaves_up(animation):
     assert np.ptp(cols) < 3  # straight up: no sideways drift on the screen
 
 
+def test_the_drawn_legs_are_the_engine_s(heave):
+    """The jack lengths drawn (from the pose by the geometry) are those the run
+    recorded; another geometry is told apart."""
+    from hydrohex.parameters import load_parameters
+
+    ds, _ = sc.read_result(heave)
+    machine = load_parameters()
+    assert sc.geometry_mismatch_m(ds, machine) < 1e-9
+    scene = sc.build_scene(ds, machine, ds.time.values[::100])
+    np.testing.assert_allclose(scene.lengths, ds.jack_length.values[::100], atol=1e-9)
+
+
 def test_the_ghost_follows_the_reference(animation, tmp_path):
     frames = animation[1]
     for frame in frames:  # tracked closely: the ghost outline sits on the platform's edge

@@ -77,8 +77,10 @@ def check_output(path: Path, fps: float) -> None:
 class _View:
     """The figure of one frame: its artists are made once and moved by :meth:`show`."""
 
-    def __init__(self, scene: Scene, title: str, extent: Scene | None = None) -> None:
+    def __init__(self, scene: Scene, title: str, extent: Scene | None = None,
+                 speed: float = 1.0) -> None:
         self.scene, self._background = scene, None
+        self.speed = "" if speed == 1 else f"   (played at {speed:g}× speed)"
         self.extent = scene if extent is None else extent
         self.fig = Figure(figsize=(SIZE_PX[0] / DPI, SIZE_PX[1] / DPI), dpi=DPI)
         FigureCanvasAgg(self.fig)
@@ -228,7 +230,7 @@ class _View:
             mm_ref = 1e3 * (s.lengths_ref[n]
                             - 0.5 * (s.jack_length_min_m + s.jack_length_max_m))
             self.ticks.set_offsets(np.column_stack([np.arange(1, 7), mm_ref]))
-        self.clock.set_text(f"t = {s.times_s[n]:7.2f} s")
+        self.clock.set_text(f"t = {s.times_s[n]:.2f} s{self.speed}")
         self.readout.set_text(_readout(s.pose[n]))
 
 
@@ -268,17 +270,17 @@ def render_still(scene: Scene, path: str | Path, title: str = "", frame: int = 0
 
 def render_animation(scene: Scene, path: str | Path, fps: float, title: str = "",
                      on_frame: Callable[[int], object] | None = None,
-                     extent: Scene | None = None) -> float:
+                     extent: Scene | None = None, speed: float = 1.0) -> float:
     """Write ``scene`` as an animation at ``fps`` frames per second: a GIF (Pillow) or an
     MP4 (ffmpeg), by the suffix of ``path``, in the axis limits of ``extent`` (default:
-    of ``scene``); the wall time in s."""
+    of ``scene``), noting a ``speed`` other than 1 by the clock; the wall time in s."""
     path = Path(path)
     check_output(path, fps)
     if scene.frames > MAX_FRAMES:
         raise ValueError(f"{scene.frames} frames: more than {MAX_FRAMES}; shorten the "
                          "window (--start/--end), raise --speed or lower --fps")
     wall = time.perf_counter()
-    view = _View(scene, title, extent)
+    view = _View(scene, title, extent, speed)
     if path.suffix.lower() == ".gif":
         _write_gif(view, path, fps, on_frame)
     else:
@@ -403,7 +405,8 @@ def plan_view(result: str | Path, output: str | Path | None = None, *, fps: floa
         return ViewPlan(folder, files, 1, f"the frame at {still_s:g} s", warnings)
     if kind == "animation":  # the first file names the command's files in the folder
         scene = sc.build_scene(ds, machine, times)
-        files[out.name] = lambda p: render_animation(scene, p, fps, title, on_frame, extent)
+        files[out.name] = lambda p: render_animation(scene, p, fps, title, on_frame, extent,
+                                                     speed)
     ws_name = out.name if kind == "workspace" else f"{out.stem}_workspace.png"
     track = sc.build_scene(ds, machine, sc.record_times(ds, start_s, end_s))
     files[ws_name] = lambda p: ws.workspace_figure(track, p, title)

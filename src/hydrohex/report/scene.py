@@ -19,7 +19,6 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from hydrohex.mechanics import inverse_kinematics
 from hydrohex.mechanics import kernels as k
 
 DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -147,14 +146,13 @@ def _interp(t: np.ndarray, times: np.ndarray, values: np.ndarray) -> np.ndarray:
 
 
 def _legs(poses: np.ndarray, mech) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    upper = np.empty((len(poses), 6, 3))
-    lengths = np.empty((len(poses), 6))
+    """Upper gimbals ``c + T_ba p_i`` (eq. 3.23), jack lengths and attitudes at ``poses``
+    (the kernels' rotation; the rest in numpy, for thousands of poses at once)."""
     rotation = np.empty((len(poses), 3, 3))
     for n, pose in enumerate(poses):
-        g = inverse_kinematics(pose, mech)
-        upper[n] = pose[:3] + g.gimbal_offsets_m
-        lengths[n] = g.lengths_m
         k.rotation_matrix(pose[3], pose[4], pose[5], rotation[n])
+    upper = poses[:, None, :3] + np.einsum("nij,kj->nki", rotation, np.asarray(mech.upper))
+    lengths = np.linalg.norm(upper - np.asarray(mech.lower), axis=-1)
     return upper, lengths, rotation
 
 
