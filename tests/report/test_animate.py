@@ -263,3 +263,16 @@ def test_another_machine_than_the_run_s_is_named(heave, tmp_path, capsys):
     printed = " ".join(capsys.readouterr().out.split())
     assert "jack lengths differ by up to" in printed and "--params" in printed
     assert (tmp_path / "w.png").stat().st_size > 20_000
+
+
+def test_the_title_reads_as_words_and_the_run_s_end_is_accepted_as_given(tmp_path):
+    title = an.title_of({"machine": "SRS", "trajectory": "profile2_roll_pitch",
+                         "outer_controller": "feedforward_pd", "actuator": "hydraulic",
+                         "inner_controller": "indi"})
+    assert title == ("SRS · profile 2 with roll and pitch · feedforward + PD motion loop · "
+                     "hydraulic legs, INDI force loop")
+    ds = _posed([0] * 6, seconds=1.0)
+    ds = ds.isel(time=slice(0, -1))  # recorded to 0.9 s, one step short of "1 s"
+    assert sc.frame_times(ds, 10, 1, None, 1.0)[-1] == pytest.approx(0.9)
+    with pytest.raises(ValueError, match=r"--end 1\.2: outside the record"):
+        sc.frame_times(ds, 10, 1, None, 1.2)

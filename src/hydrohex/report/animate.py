@@ -231,15 +231,21 @@ class _View:
                             - 0.5 * (s.jack_length_min_m + s.jack_length_max_m))
             self.ticks.set_offsets(np.column_stack([np.arange(1, 7), mm_ref]))
         self.clock.set_text(f"t = {s.times_s[n]:.2f} s{self.speed}")
-        self.readout.set_text(_readout(s.pose[n]))
+        self.readout.set_text(_readout(s.pose[n], None if s.pose_ref is None
+                                       else s.pose_ref[n]))
 
 
-def _readout(pose: np.ndarray) -> str:
-    """The pose in mm and degrees, two lines."""
+def _readout(pose: np.ndarray, reference: np.ndarray | None) -> str:
+    """The pose in mm and degrees, and how far it is off the reference."""
     mm = np.round(1e3 * pose[:3]) + 0.0  # + 0.0: no "-0"
     deg = np.round(np.degrees(pose[3:]), 1) + 0.0
-    return (f"x {mm[0]:+6.0f}  y {mm[1]:+6.0f}  z {mm[2]:+6.0f} mm\n"
+    text = (f"x {mm[0]:+6.0f}  y {mm[1]:+6.0f}  z {mm[2]:+6.0f} mm\n"
             f"roll {deg[0]:+5.1f}  pitch {deg[1]:+5.1f}  yaw {deg[2]:+5.1f}°")
+    if reference is None:
+        return text
+    off = pose - reference
+    return (text + f"\noff the reference: {1e3 * np.linalg.norm(off[:3]):.2f} mm, "
+            f"{np.degrees(np.max(np.abs(off[3:]))):.3f}°")
 
 
 def _angular_order(points: np.ndarray) -> np.ndarray:
@@ -249,13 +255,25 @@ def _angular_order(points: np.ndarray) -> np.ndarray:
     return np.argsort(np.arctan2(d[:, 1], d[:, 0]))
 
 
+_NAMES = {"indi": "INDI", "feedforward_pd": "feedforward + PD",
+          "computed_torque": "computed torque", "cdp": "CdP", "ndi": "NDI", "pid": "PID",
+          "profile1": "profile 1 (heave)", "profile2": "profile 2 (circle)",
+          "profile2_roll_pitch": "profile 2 with roll and pitch",
+          "straight_line": "straight line"}
+
+
 def title_of(attrs: dict) -> str:
-    """A run's title: machine, profile, outer loop and legs."""
-    legs = {"force_source": "force-source legs", "hydraulic": "hydraulic legs"}.get(
-        attrs.get("actuator", ""), attrs.get("actuator", ""))
-    parts = [attrs.get("machine", ""), attrs.get("trajectory", ""),
-             attrs.get("outer_controller", ""), legs]
-    return " · ".join(str(p) for p in parts if p)
+    """A run's title: machine, profile, outer loop and legs (and their force loop)."""
+    def name(key: str) -> str:
+        value = str(attrs.get(key, ""))
+        return _NAMES.get(value, value)
+
+    legs = {"force_source": "force-source legs",
+            "hydraulic": f"hydraulic legs, {name('inner_controller')} force loop"}.get(
+        attrs.get("actuator", ""), name("actuator"))
+    outer = f"{name('outer_controller')} motion loop" if attrs.get("outer_controller") else ""
+    parts = [name("machine"), name("trajectory"), outer, legs]
+    return " · ".join(p for p in parts if p)
 
 
 def render_still(scene: Scene, path: str | Path, title: str = "", frame: int = 0,

@@ -206,12 +206,15 @@ def record_times(ds: xr.Dataset, start_s: float | None, end_s: float | None,
 
 def check_time(ds: xr.Dataset, name: str, value: float | None,
                default: float | None = None) -> float:
-    """``value`` (s; None: ``default``), refused outside the record (one line)."""
+    """``value`` (s; None: ``default``), refused outside the record (one line); within one
+    record step of its ends (``--end 22`` of a 22 s run recorded to 21.999 s) it is
+    taken as the end."""
     t = ds.time.values
     value = default if value is None else float(value)
-    if not (math.isfinite(value) and t[0] <= value <= t[-1]):
+    step = float(t[1] - t[0]) if t.size > 1 else 0.0
+    if not (math.isfinite(value) and t[0] - step <= value <= t[-1] + step):
         raise ValueError(f"{name} {value:g}: outside the record ({t[0]:g} … {t[-1]:g} s)")
-    return value
+    return min(max(value, float(t[0])), float(t[-1]))
 
 
 def frame_times(ds: xr.Dataset, fps: float, speed: float, start_s: float | None,
