@@ -634,23 +634,23 @@ def _bode(args: argparse.Namespace) -> None:
 
 
 def _animate(args: argparse.Namespace) -> int:
+    from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
     from hydrohex.report.animate import plan_view
 
+    progress = []  # the bar, once the number of frames is known
+    plan = plan_view(args.result, args.output, fps=args.fps, speed=args.speed,
+                     start_s=args.start, end_s=args.end, params=args.params,
+                     workspace_only=args.workspace, still_s=args.still,
+                     on_frame=lambda n: progress[0].update(progress[1], completed=n + 1))
+    for text in plan.warnings:
+        Console().print(f"[bold yellow]warning[/]: {text}", highlight=False, soft_wrap=True)
+    wall = time.perf_counter()
     with Progress(TextColumn("[bold]rendering"), BarColumn(),
                   TextColumn("{task.completed}/{task.total} frames"), TimeRemainingColumn(),
-                  transient=True, disable=args.no_progress) as bar:
-        task = bar.add_task("frames", total=None)
-        plan = plan_view(args.result, args.output, fps=args.fps, speed=args.speed,
-                         start_s=args.start, end_s=args.end, params=args.params,
-                         workspace_only=args.workspace, still_s=args.still,
-                         on_frame=lambda n: bar.update(task, completed=n + 1))
-        bar.update(task, total=plan.frames or 1)
-        for text in plan.warnings:
-            bar.console.print(f"[bold yellow]warning[/]: {text}", highlight=False,
-                              soft_wrap=True)
-        wall = time.perf_counter()
+                  transient=True, disable=args.no_progress or plan.frames < 2) as bar:
+        progress[:] = [bar, bar.add_task("frames", total=plan.frames)]
         publish(plan.folder, f"animate {next(iter(plan.files))}", plan.files)
     names = " and ".join(str(plan.folder / name) for name in plan.files)
     print(f"wrote {names} ({plan.summary}; {time.perf_counter() - wall:.1f} s)")
