@@ -276,3 +276,20 @@ def test_the_title_reads_as_words_and_the_run_s_end_is_accepted_as_given(tmp_pat
     assert sc.frame_times(ds, 10, 1, None, 1.0)[-1] == pytest.approx(0.9)
     with pytest.raises(ValueError, match=r"--end 1\.2: outside the record"):
         sc.frame_times(ds, 10, 1, None, 1.2)
+
+
+def test_a_failed_animation_leaves_the_folder_as_it_was(tmp_path, monkeypatch, capsys):
+    nc = tmp_path / "run.nc"
+    _posed([[0] * 6, [0, 0, -0.2, 0, 0, 0]]).to_netcdf(nc)
+    assert main(["animate", str(nc), "--fps", "5", "--no-progress"]) == 0
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    assert {"run.gif", "run_workspace.png"} <= set(before)
+
+    def breaks(self, n):
+        if n == 3:
+            raise RuntimeError("the renderer broke at frame 3")
+
+    monkeypatch.setattr(an._View, "show", breaks)
+    assert main(["animate", str(nc), "--fps", "5", "--no-progress"]) == 2
+    assert "broke at frame 3" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before  # nothing left
