@@ -233,6 +233,8 @@ def test_a_bad_result_is_a_one_line_error_naming_it(case, tmp_path, capsys):
     (["--start", "5"], "--start 5: outside the record"),
     (["--start", "0.8", "--end", "0.5"], "--end 0.5 must be after --start 0.8"),
     (["--fps", "0"], "--fps 0: must be a positive number"),
+    (["--fps", "60"], "--fps 60: a GIF plays at most 50 frames per second"),
+    (["--speed", "nan"], "--speed nan: must be a positive number"),
     (["--output", "x.avi"], "must end in .gif or .mp4"),
     (["--still", "0.5", "--output", "x.gif"], "must end in .png, .pdf or .svg"),
 ])

@@ -124,7 +124,7 @@ class _View:
     def _artists(self) -> None:
         s, ax = self.scene, self.ax
         self.order = _angular_order(s.lower)
-        self.upper_order = _angular_order(s.upper[0] - s.pose[0, :3])
+        self.upper_order = _angular_order(s.upper_local)
         base = Poly3DCollection([s.lower[self.order]], facecolor=BASE_COLOUR,
                                 edgecolor="#8a8a8a", linewidth=1.0, zorder=1)
         ax.add_collection3d(base, autolim=False)
@@ -404,8 +404,8 @@ def plan_view(result: str | Path, output: str | Path | None = None, *, fps: floa
                "workspace": f"{path.stem}_workspace.png", "animation": f"{path.stem}.gif"}
     out = Path(output) if output is not None else path.parent / default[kind]
     if kind == "animation":
-        fps = gif_fps(fps) if out.suffix.lower() == ".gif" and fps > 0 else fps
         check_output(out, fps)
+        fps = gif_fps(fps) if out.suffix.lower() == ".gif" and fps > 0 else fps
         times = sc.frame_times(ds, fps, speed, start_s, end_s)
         if times.size > MAX_FRAMES:
             raise ValueError(f"{times.size} frames: more than {MAX_FRAMES}; shorten the "
