@@ -87,6 +87,7 @@ PI_PRESSURE = InnerController(
 
 
 def main(argv: list[str] | None = None) -> dict:
+    from hydrohex.analysis import metrics
     from hydrohex.parameters import load_parameters
     from hydrohex.simulation import Scenario, simulate
 
@@ -95,14 +96,12 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--output", default="custom_inner_controller.png", help="figure file")
     args = parser.parse_args(argv)
     srs = load_parameters("srs")
-    scale = srs.actuator.piston_area_m2 * (srs.supply.supply_pressure_pa
-                                           - srs.supply.return_pressure_pa)
     start = 15.0 if args.duration > 16.0 else 0.5 * args.duration  # profile 2 circles from 15 s
     errors, traces = {}, {}
     for name, ctrl in (("PI (this file)", PI_PRESSURE), ("CdP", "cdp"), ("INDI", "indi")):
         ds = simulate(Scenario(machine=srs, actuator="hydraulic", inner_controller=ctrl,
                                duration_s=args.duration))
-        e = ((ds.force - ds.force_ref) / scale).sel(time=slice(start, None))
+        e = ((ds.force - ds.force_ref) / metrics.force_scale_n(ds)).sel(time=slice(start, None))
         errors[name] = float(np.sqrt((e ** 2).mean("time")).mean())
         traces[name] = e.isel(leg=0)
         print(f"{name:15s} RMS force error {errors[name]:.4f} of A_p P_s")

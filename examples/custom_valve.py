@@ -54,6 +54,7 @@ FIRST_ORDER = Valve(
 
 def main(argv: list[str] | None = None) -> dict:
     from hydrohex import trajectories
+    from hydrohex.analysis import metrics
     from hydrohex.parameters import load_parameters
     from hydrohex.simulation import Scenario, simulate
 
@@ -62,8 +63,6 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--output", default="custom_valve.png", help="figure file")
     args = parser.parse_args(argv)
     srs = load_parameters("srs")
-    scale = srs.actuator.piston_area_m2 * (srs.supply.supply_pressure_pa
-                                           - srs.supply.return_pressure_pa)
     errors, traces = {}, {}
     for name, valve in (("first order (this file)", FIRST_ORDER),
                         ("second order (built in)", "second_order")):
@@ -71,7 +70,8 @@ def main(argv: list[str] | None = None) -> dict:
                                inner_controller="indi", outer_controller="indi",
                                trajectory=trajectories.profile2_roll_pitch(),
                                duration_s=args.duration))
-        e = ((ds.force - ds.force_ref) / scale).sel(time=slice(0.5 * args.duration, None))
+        e = ((ds.force - ds.force_ref) / metrics.force_scale_n(ds)).sel(  # / (A_p P_s)
+            time=slice(0.5 * args.duration, None))
         errors[name] = float(np.sqrt((e ** 2).mean("time")).mean())
         traces[name] = ds.spool_position.isel(leg=0)
         print(f"{name:26s} RMS force error {errors[name]:.4f} of A_p P_s "

@@ -16,8 +16,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
-import numpy as np
 
+from hydrohex.analysis import metrics
 from hydrohex.control.inner import HydraulicBelief
 from hydrohex.parameters import load_parameters
 from hydrohex.simulation import Scenario, simulate
@@ -30,8 +30,6 @@ def main(argv: list[str] | None = None) -> dict:
     args = parser.parse_args(argv)
     srs = load_parameters("srs")
     belief = HydraulicBelief.from_machine(srs)
-    scale = srs.actuator.piston_area_m2 * (srs.supply.supply_pressure_pa
-                                           - srs.supply.return_pressure_pa)
     start = min(15.0, 0.5 * args.duration)
     factors = (1.0, 1.3, 1.5)
     errors = {}
@@ -40,8 +38,8 @@ def main(argv: list[str] | None = None) -> dict:
             ds = simulate(Scenario(machine=srs, actuator="hydraulic", inner_controller=ctrl,
                                    duration_s=args.duration,
                                    hydraulic_belief=belief.scaled(flow_nominal_m3_s=k)))
-            e = (ds.force - ds.force_ref).sel(time=slice(start, None)).values / scale
-            errors[ctrl, k] = float(np.sqrt(np.mean(e ** 2, axis=0)).mean())
+            # (F − F_ref)/(A_p P_s): RMS per leg, averaged over the legs (§4.5.1)
+            errors[ctrl, k] = metrics.force_errors(ds, start_s=start)["force_error_rms"]
             print(f"{ctrl:4s} Φ_n × {k:.1f}: RMS force error {errors[ctrl, k]:.4f} of A_p P_s")
     fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
     for ctrl in ("indi", "cdp"):

@@ -72,3 +72,32 @@ def test_low_frequency_peaks_are_the_oil_column_modes(responses, srs, mech):
     # the eigenvalues of the full linearisation contain the six hand-computed modes
     for f in expected:
         assert np.min(np.abs(modes - f)) < 0.03 * f
+
+
+def test_linearise_is_a_state_space_with_named_signals(responses):
+    """A python-control StateSpace whose names say what each row and column is: the
+    chamber load pressure's output row is P_1 − P_2 of its own leg's chamber states."""
+    import control
+
+    freqs, out = responses
+    lin, h = out["modal"]
+    assert isinstance(lin, control.StateSpace)
+    assert lin.input_labels == [f"spool_position_leg{i}" for i in range(1, 7)]
+    assert lin.output_labels[:2] == ["port_load_pressure_leg1", "port_load_pressure_leg2"]
+    assert lin.output_labels[6:] == [f"load_pressure_leg{i}" for i in range(1, 7)]
+    assert len(lin.state_labels) == lin.nstates == lin.x0.size
+    assert lin.state_labels[:6] == ["c_x", "c_y", "c_z", "roll", "pitch", "yaw"]
+    for leg in (1, 4):
+        row = lin.C[lin.find_output(f"load_pressure_leg{leg}")]
+        assert row[lin.find_state(f"leg{leg}_p1")] == 1.0
+        assert row[lin.find_state(f"leg{leg}_p2")] == -1.0
+        assert np.count_nonzero(row) == 2
+        # the chambers of a loaded leg at neutral: P_1 above P_2 (the platform's weight)
+        assert lin.x0[lin.find_state(f"leg{leg}_p1")] > lin.x0[lin.find_state(f"leg{leg}_p2")]
+    np.testing.assert_array_equal(lin.a, lin.A)  # the NamedTuple's names still work
+    by_name = frequency_response(lin, freqs, "spool_position_leg1", "port_load_pressure_leg1")
+    np.testing.assert_array_equal(by_name, h)
+    siso = lin["port_load_pressure_leg1", "spool_position_leg1"]
+    np.testing.assert_allclose(siso(2j * np.pi * freqs[::50]), h[::50], rtol=1e-9)
+    with pytest.raises(ValueError, match="output 'load_pressure_leg7': unknown; valid: port"):
+        frequency_response(lin, freqs, 0, "load_pressure_leg7")

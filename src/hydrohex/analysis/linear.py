@@ -11,8 +11,8 @@ inertia (a few to ~15 Hz) and, with the lines modelled, the first line mode near
 from __future__ import annotations
 
 import dataclasses
-from typing import NamedTuple
 
+import control
 import numpy as np
 
 from hydrohex import trajectories
@@ -23,19 +23,55 @@ from hydrohex.simulation import hydraulic_plant as hp
 from hydrohex.simulation.plant import layout_of
 from hydrohex.simulation.run import engine_of, initial_plant
 
+#: the inputs: the main-spool position x_m of each leg (m)
+INPUTS = tuple(f"spool_position_leg{i}" for i in range(1, 7))
+#: the outputs: P_L = P_1 − P_2 at the valve ports (6), then in the chambers (6) (Pa)
+OUTPUTS = (tuple(f"port_load_pressure_leg{i}" for i in range(1, 7))
+           + tuple(f"load_pressure_leg{i}" for i in range(1, 7)))
 
-class LinearPlant(NamedTuple):
-    """ẋ = A x + B u, y = C x about ``x0``: u the six spool positions (m), y = (P_L at the
-    valve ports (6), P_L in the chambers (6)) (Pa)."""
 
-    a: np.ndarray
-    b: np.ndarray
-    c: np.ndarray
-    x0: np.ndarray
+class LinearPlant(control.StateSpace):
+    """ẋ = A x + B u, y = C x about ``x0``: a :class:`control.StateSpace` (python-control)
+    with named signals.
+
+    Inputs (:data:`INPUTS`): the six spool positions ``spool_position_leg1`` …
+    (m). Outputs (:data:`OUTPUTS`): the load pressures at the valve ports
+    ``port_load_pressure_leg1`` … and in the chambers ``load_pressure_leg1`` … (Pa). States:
+    the plant's (:meth:`hydrohex.core.layout.StateLayout.state_names`: ``c_x`` … ``omega_z``
+    of the body, then per leg ``leg1_line1_0`` …, ``leg1_p1``, ``leg1_p2``). ``x0`` is the
+    equilibrium it is linearised about; ``a``, ``b``, ``c`` are ``A``, ``B``, ``C`` (the
+    names of the NamedTuple this was before). Every python-control function takes it:
+    ``control.bode_plot(lin["load_pressure_leg1", "spool_position_leg1"])``.
+    """
+
+    def __init__(self, a, b, c, x0, states=None, **kwargs):
+        super().__init__(a, b, c, np.zeros((c.shape[0], b.shape[1])), inputs=list(INPUTS),
+                         outputs=list(OUTPUTS), states=states, name=kwargs.pop("name", "plant"),
+                         remove_useless_states=False, **kwargs)
+        self.x0 = np.asarray(x0, dtype=float)
+
+    @property
+    def a(self) -> np.ndarray:
+        return self.A
+
+    @property
+    def b(self) -> np.ndarray:
+        return self.B
+
+    @property
+    def c(self) -> np.ndarray:
+        return self.C
 
 
 def linearise(scn: Scenario, pose=None) -> LinearPlant:
-    """Linearise the hydraulic plant of ``scn`` about equilibrium at ``pose`` (neutral)."""
+    """Linearise the hydraulic plant of ``scn`` about equilibrium at ``pose`` (neutral).
+
+    Returns
+    -------
+    LinearPlant
+        A :class:`control.StateSpace` with named inputs (the spool positions), outputs (the
+        load pressures at the ports and in the chambers) and states, and ``x0``.
+    """
     if not scn.block("actuator").hydraulic:
         raise ValueError(f"linearise: actuator = {scn.actuator!r}; needs hydraulic legs")
     if pose is None:
@@ -97,18 +133,36 @@ def linearise(scn: Scenario, pose=None) -> LinearPlant:
             (p1p, p2p), (p1m, p2m) = ports(xp, 0, h), ports(xm, 0, h)
             c[i, o + j] = ((p1p - p2p) - (p1m - p2m)) / (2 * step)
         c[6 + i, layout.chambers(i)] = (1.0, -1.0)
-    return LinearPlant(a, b, c, x0)
+    return LinearPlant(a, b, c, x0, states=layout.state_names())
 
 
-def frequency_response(lin: LinearPlant, freqs_hz, inputs, outputs) -> np.ndarray:
-    """H(j2πf) = C (j2πf I − A)⁻¹ B for the selected input and output indices."""
+def _indices(names, given, what: str):
+    """Index (or indices) of the signals ``given`` by index or by name."""
+    if isinstance(given, str):
+        if given not in names:
+            raise ValueError(f"frequency_response: {what} {given!r}: unknown; valid: "
+                             f"{', '.join(names)}")
+        return names.index(given)
+    if isinstance(given, list | tuple):
+        return [_indices(names, g, what) for g in given]
+    return given
+
+
+def frequency_response(lin: control.StateSpace, freqs_hz, inputs, outputs) -> np.ndarray:
+    """H(j2πf) = C (j2πf I − A)⁻¹ B + D for the selected inputs and outputs, each an index,
+    a signal name (``"spool_position_leg1"``, ``"load_pressure_leg1"``) or a list of them;
+    shape (frequencies, outputs, inputs) for lists."""
     freqs = np.atleast_1d(np.asarray(freqs_hz, dtype=float))
-    b = lin.b[:, inputs]
-    c = lin.c[outputs, :]
-    eye = np.eye(lin.a.shape[0])
+    inputs = _indices(list(lin.input_labels), inputs, "input")
+    outputs = _indices(list(lin.output_labels), outputs, "output")
+    a = np.asarray(lin.A)
+    b = np.asarray(lin.B)[:, inputs]
+    c = np.asarray(lin.C)[outputs, :]
+    d = np.asarray(lin.D)[outputs, :][..., inputs]
+    eye = np.eye(a.shape[0])
     out = np.empty((freqs.size, *np.shape(c @ b)), dtype=complex)
     for k, f in enumerate(freqs):
-        out[k] = c @ np.linalg.solve(2j * np.pi * f * eye - lin.a, b)
+        out[k] = c @ np.linalg.solve(2j * np.pi * f * eye - a, b) + d
     return out
 
 

@@ -125,15 +125,19 @@ def build_dataset(scn, times: np.ndarray, record: np.ndarray, ref_mech,
         scale = scn.machine.actuator.piston_area_m2 * (sup.supply_pressure_pa
                                                        - sup.return_pressure_pa)
         p_t = sup.return_pressure_pa
+        ds.attrs["force_scale_n"] = scale  # A_p (P_s − P_r), the metrics' force scale
     health.store(ds, *health.assess(ds, scale, trip, p_t))
     return ds
 
 
-def tracking_metrics(ds: xr.Dataset, mech, start_s: float = 0.0) -> pd.Series:
+def tracking_metrics(ds: xr.Dataset, mech=None, start_s: float = 0.0) -> pd.Series:
     """Leg and Cartesian tracking errors of a run, from ``start_s`` on.
 
     The Cartesian pose is reconstructed from the jack lengths with forward kinematics, as
-    the thesis does (§5.5.3), and compared with the reference pose.
+    the thesis does (§5.5.3), and compared with the reference pose. ``mech``: the packed
+    mechanics, the machine or the scenario; None takes the recorded pose (equal to the
+    forward kinematics of the recorded jack lengths, see
+    :func:`hydrohex.analysis.metrics.cartesian_errors`).
     """
     from hydrohex.analysis import metrics
 
