@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import inspect
 import math
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -50,6 +51,7 @@ __all__ = [
     "SinusoidalTrajectory",
     "Trajectory",
     "TrajectoryDataError",
+    "evaluate_checked",
     "hold",
     "load_trajectory",
     "make_trajectory",
@@ -158,6 +160,14 @@ def _ramped_phase(tau: np.ndarray, rate: float, ramp_s: float) -> Triple:
 
 
 # ---------- trajectory classes
+_EVALUATE = ("evaluate(self, t) -> (pose, pose_rate, pose_acc), each of shape (len(t), 6): "
+             "m and rad, their rates (Euler-angle rates), their second derivatives")
+
+
+def _snake(name: str) -> str:
+    return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "_", name).lower()
+
+
 @dataclass(frozen=True, kw_only=True)
 class Trajectory:
     """Base class of a platform reference trajectory.
@@ -165,13 +175,55 @@ class Trajectory:
     Attributes
     ----------
     name : str
-        Registry name of the profile.
+        Registry name of the profile (default: the class name in snake case, e.g.
+        ``"vertical_bounce"`` for ``VerticalBounce``).
     duration_s : float
         Sensible default end time of the manoeuvre (s).
+
+    Your own trajectory is a subclass that is a frozen, keyword-only dataclass (as this
+    class is) and defines :meth:`evaluate`::
+
+        @dataclass(frozen=True, kw_only=True)
+        class Bounce(Trajectory):
+            height_m: float = 0.05
+            duration_s: float = 4.0
+
+            def evaluate(self, t):
+                t = np.atleast_1d(np.asarray(t, dtype=float))
+                ...
+                return pose, pose_rate, pose_acc
+
+    ``Bounce(height_m=0.1)`` then runs like any profile (``Scenario(trajectory=...)``). A
+    subclass without ``evaluate``, without the decorator or given positional arguments is
+    refused at once with what to do; :func:`evaluate_checked` refuses an ``evaluate`` that
+    returns the wrong shapes or non-finite values before the run.
     """
 
-    name: str
+    name: str = ""
     duration_s: float
+
+    def __new__(cls, *args, **kwargs):
+        if cls is Trajectory:
+            raise TypeError("Trajectory is the base class of the trajectories: subclass it "
+                            f"with {_EVALUATE} (docs/user_guide.md, 'Your own trajectory')")
+        if cls.evaluate is Trajectory.evaluate:
+            raise TypeError(f"{cls.__name__}: a Trajectory needs the method {_EVALUATE}")
+        own = inspect.get_annotations(cls)
+        if own and "__dataclass_fields__" not in vars(cls):
+            raise TypeError(f"{cls.__name__}: decorate it with @dataclass(frozen=True, "
+                            "kw_only=True), as Trajectory is, for its fields "
+                            f"({', '.join(own)}) to be arguments")
+        if args:
+            raise TypeError(f"{cls.__name__}: give its settings by name, e.g. "
+                            f"{cls.__name__}(duration_s=5.0) (a Trajectory is a keyword-only "
+                            "dataclass)")
+        return super().__new__(cls)
+
+    def __post_init__(self) -> None:
+        if not self.name:
+            object.__setattr__(self, "name", _snake(type(self).__name__))
+        object.__setattr__(self, "duration_s",
+                           _positive(f"{self.name}: duration_s", self.duration_s))
 
     def evaluate(self, t) -> Triple:
         """Return pose, pose rate and pose acceleration at the times ``t``.
@@ -188,6 +240,35 @@ class Trajectory:
             rates), accelerations in m/s^2 and rad/s^2.
         """
         raise NotImplementedError
+
+
+def evaluate_checked(traj: Trajectory, t) -> Triple:
+    """``traj.evaluate(t)``, refused in one line naming the trajectory unless it is three
+    finite float arrays of shape ``(len(t), 6)`` (a user's trajectory, before the run)."""
+    if not isinstance(traj, Trajectory):
+        raise TypeError(f"trajectory = {traj!r}: must be a hydrohex.trajectories.Trajectory")
+    t = _time_array(t)
+    where = f"trajectory {traj.name!r} ({type(traj).__name__}.evaluate)"
+    out = traj.evaluate(t)
+    if not (isinstance(out, tuple | list) and len(out) == 3):
+        raise ValueError(f"{where}: must return (pose, pose_rate, pose_acc), got "
+                         f"{type(out).__name__}")
+    arrays = []
+    for what, value in zip(("pose", "pose_rate", "pose_acc"), out, strict=True):
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"{where}: {what} is not an array of numbers") from None
+        if arr.shape != (t.size, 6):
+            raise ValueError(f"{where}: {what} has shape {arr.shape}, must be "
+                             f"({t.size}, 6) for {t.size} times")
+        bad = np.argwhere(~np.isfinite(arr))
+        if bad.size:
+            k, j = bad[0]
+            raise ValueError(f"{where}: {what} is {arr[k, j]} at t = {t[k]:g} s "
+                             f"({('x', 'y', 'z', 'roll', 'pitch', 'yaw')[j]})")
+        arrays.append(arr)
+    return tuple(arrays)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -87,6 +87,10 @@ class Scenario:
     faults: tuple = ()
 
     def __post_init__(self) -> None:
+        if not isinstance(self.trajectory, trajectories.Trajectory):
+            raise ValueError(f"trajectory = {self.trajectory!r}: must be a "
+                             "hydrohex.trajectories.Trajectory (a profile, a sampled "
+                             "trajectory or a subclass of your own)")
         if self.belief is None:
             object.__setattr__(self, "belief", dataclasses.replace(self.machine))
         if self.hydraulic_belief is None and self.belief.oil is not None:
@@ -208,7 +212,7 @@ class Scenario:
 
 def _reference(scn: Scenario, times: np.ndarray, mech) -> np.ndarray:
     """Stack the outer controller's reference rows at ``times``: z, s, ṡ, q, q̇, q̈ (36)."""
-    pose, rate, acc = scn.trajectory.evaluate(times)
+    pose, rate, acc = trajectories.evaluate_checked(scn.trajectory, times)
     jt = joint_trajectory(times, pose, rate, acc, mech)
     return jt, np.ascontiguousarray(
         np.hstack([jt.pose, jt.velocity, jt.acceleration, jt.q, jt.qd, jt.qdd]))
