@@ -26,7 +26,8 @@ from hydrohex import compiling
 PACKAGE = Path(hydrohex.__file__).resolve().parent
 
 PROBE = """
-import json, sys
+import json, logging, sys
+logging.basicConfig(level=logging.INFO, format="%(message)s")  # the notice is a log record
 import numpy as np
 import hydrohex
 from hydrohex.compiling import compile_notice, compile_times

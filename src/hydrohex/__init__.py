@@ -35,8 +35,8 @@ _LAZY = {
     "load_parameters": ("hydrohex.parameters", "load_parameters"),
 }
 #: subpackages and modules reachable as attributes without their own import
-_SUBMODULES = ("analysis", "blocks", "experiments", "mechanics", "parameters", "report",
-               "simulation", "trajectories")
+_SUBMODULES = ("analysis", "blocks", "experiments", "listing", "logs", "mechanics",
+               "parameters", "report", "simulation", "trajectories")
 
 __all__ = ["Scenario", "__version__", "load_parameters", "simulate"]
 

@@ -1,12 +1,15 @@
-"""The ``hydrohex`` command line: run, experiment, sweep, reproduce, analyze, params.
+"""The ``hydrohex`` command line: run, experiment, sweep, reproduce, analyze, params, list.
 
 Every error ends in one line ``hydrohex: error: …`` naming what is wrong, and exit code 2.
+The library's messages (notices, progress when not on a terminal) are log records shown on
+stderr (``-v`` / ``-q``, ``--log-file``: :mod:`hydrohex.logs`).
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import logging
 import math
 import os
 import sys
@@ -41,6 +44,7 @@ EXAMPLES = {
                "  hydrohex analyze indi --alpha 0.55\n"
                "  hydrohex analyze bode --line none",
     "params": "hydrohex params show\n  hydrohex params check my_machine.toml",
+    "list": "hydrohex list experiments\n  hydrohex list blocks\n  hydrohex list profiles",
 }
 
 
@@ -51,8 +55,23 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
+def _log_options(p: argparse.ArgumentParser, default=lambda value: value) -> None:
+    """-v / -q / --log-file, before the command or after it (``default``: SUPPRESS there,
+    so that the command's parser does not undo the main parser's)."""
+    p.add_argument("-v", "--verbose", action="count", default=default(0),
+                   help="more messages: the details of every run (DEBUG)")
+    p.add_argument("-q", "--quiet", action="count", default=default(0),
+                   help="warnings and errors only, no progress (-qq: errors only)")
+    p.add_argument("--log-file", type=Path, default=default(None), metavar="FILE",
+                   help="also append every message, with time stamps, to FILE")
+
+
+_COMMON = argparse.ArgumentParser(add_help=False)
+_log_options(_COMMON, default=lambda value: argparse.SUPPRESS)
+
+
 def _sub(sub, name: str, text: str) -> argparse.ArgumentParser:
-    return sub.add_parser(name, help=text, description=text,
+    return sub.add_parser(name, help=text, description=text, parents=[_COMMON],
                           epilog=f"example:\n  {EXAMPLES[name]}",
                           formatter_class=argparse.RawDescriptionHelpFormatter)
 
@@ -82,6 +101,7 @@ def _build_parser() -> argparse.ArgumentParser:
         prog="hydrohex",
         description="Simulation and sensor-based control (INDI) of hydraulic hexapods "
                     "(default machine: the SIMONA Research Simulator).")
+    _log_options(parser)
     sub = parser.add_subparsers(dest="command", required=True)
 
     run = _sub(sub, "run", "run a closed-loop scenario and report its tracking")
@@ -138,6 +158,10 @@ def _build_parser() -> argparse.ArgumentParser:
     pa = _sub(sub, "params", "print or validate a parameter file")
     pa.add_argument("action", choices=("show", "check"))
     pa.add_argument("source", nargs="?", default="srs", help="'srs' or a TOML file")
+
+    ls = _sub(sub, "list", "list the experiments, the blocks or the trajectory profiles")
+    ls.add_argument("what", nargs="?", choices=("experiments", "blocks", "profiles"),
+                    help="what to list (default: all three)")
     return parser
 
 
@@ -460,15 +484,16 @@ def _sweep_summary(args, e, tasks, folder: Path, repetitions: int | None) -> int
     finally:
         if client is not None:
             client.close()
+    from hydrohex.report import console as text
+
     console = Console()
     table = rp.level_table(rows, e)
     console.print(f"[bold]{e.key}[/]: {e.title} ({e.section})")
-    print(table.to_string(float_format=lambda x: f"{x:.4g}"))  # the terminal wraps, not us
+    columns = text.columns_for(table, e)  # what fits 80 columns, in mm, % of A_p P_s, …
+    print(text.render(table, columns))
     if repetitions is not None:
-        spread = rows.groupby("level").std(numeric_only=True)
-        console.print("standard deviation over the repetitions:")
-        console.print(spread.drop(columns=["repetition", "pid", "wall_s"], errors="ignore")
-                      .to_string(float_format=lambda x: f"{x:.3g}"))
+        print(f"standard deviation over the {repetitions} repetition(s), same units:")
+        print(text.render(text.spread_table(rows, e, table.index), columns, status=False))
     for v in rp.verdicts(e, table):
         console.print(f"  thesis: {v['thesis']}\n    ours: {v['ours']} — {v['criterion']}: "
                       f"[bold]{rp.verdict_text(v['holds'])}[/]")
@@ -617,6 +642,34 @@ def _params(args: argparse.Namespace) -> int:
     return 0
 
 
+def _list(args: argparse.Namespace) -> int:
+    from hydrohex import listing
+
+    print(listing.text(args.what))
+    return 0
+
+
+def _logging(args: argparse.Namespace, argv):
+    """The log's handlers for the command (:mod:`hydrohex.logs`); their removal."""
+    from hydrohex import logs
+
+    remove = logs.configure(logs.level_of(args.verbose, args.quiet), args.log_file)
+    if args.quiet and hasattr(args, "no_progress"):
+        args.no_progress = True
+    logs.to_file(logging.DEBUG, "hydrohex %s", " ".join(sys.argv[1:] if argv is None
+                                                          else argv))
+    return remove
+
+
+def _failed(code: int, text: str) -> int:
+    """Print the command's one-line error (also to the log file); its exit code."""
+    from hydrohex import logs
+
+    print(text, file=sys.stderr)
+    logs.to_file(logging.ERROR, "%s (exit code %d)", text, code)
+    return code
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``hydrohex`` command."""
     from hydrohex.mechanics import ForwardKinematicsError, TrajectoryError
@@ -625,24 +678,26 @@ def main(argv: list[str] | None = None) -> int:
 
     args = _build_parser().parse_args(argv)
     commands = {"run": _run, "experiment": _experiment, "reproduce": _reproduce,
-                "analyze": _analyze, "params": _params,
+                "analyze": _analyze, "params": _params, "list": _list,
                 "sweep": lambda a: _experiment(a, 1 if a.repetitions is None else a.repetitions)}
+    remove = None
     try:
+        remove = _logging(args, argv)
         return commands[args.command](args)
     except (ParameterError, BlockError, TrajectoryError, ForwardKinematicsError,
             SimulationError, ValueError, OSError, RuntimeError) as err:
-        print(f"hydrohex: error: {_one_line(err)}", file=sys.stderr)
-        return 2
+        return _failed(2, f"hydrohex: error: {_one_line(err)}")
     except KeyboardInterrupt:
-        print("hydrohex: interrupted", file=sys.stderr)
-        return 130
+        return _failed(130, "hydrohex: interrupted")
     except Exception as err:  # a bug of ours: still one line, the traceback on request
         if os.environ.get("HYDROHEX_DEBUG"):
             raise
-        print(f"hydrohex: internal error: {type(err).__name__}: {_one_line(err)} (a bug in "
-              "hydrohex: please report it; HYDROHEX_DEBUG=1 shows the traceback)",
-              file=sys.stderr)
-        return 3
+        return _failed(3, f"hydrohex: internal error: {type(err).__name__}: "
+                          f"{_one_line(err)} (a bug in hydrohex: please report it; "
+                          "HYDROHEX_DEBUG=1 shows the traceback)")
+    finally:
+        if remove is not None:
+            remove()
 
 
 def _one_line(err: BaseException) -> str:

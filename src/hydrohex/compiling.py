@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import logging
 import os
 import pickle
 import re
@@ -47,6 +48,8 @@ from pathlib import Path
 from typing import NamedTuple, TextIO
 
 from numba.core import caching, config, event
+
+log = logging.getLogger(__name__)
 
 PACKAGE_DIR = os.path.dirname(os.path.realpath(__file__))
 _PACKAGE = "hydrohex"
@@ -447,9 +450,10 @@ class _CompileListener(event.Listener):
 
 
 class _Notice:
-    """The line on stderr: a live status on a terminal, else a line at start and end."""
+    """The notice: a live status on a terminal (stderr, or ``stream``), else a line at
+    start and end, records of the ``hydrohex.compiling`` logger (or lines on ``stream``)."""
 
-    def __init__(self, what: str, record: CompileRecord, stream: TextIO,
+    def __init__(self, what: str, record: CompileRecord, stream: TextIO | None,
                  note: str = "first run only; cached afterwards"):
         self.what, self.record, self.stream, self.note = what, record, stream, note
         self.status = None
@@ -469,22 +473,28 @@ class _Notice:
         try:
             from rich.console import Console
 
-            console = Console(file=self.stream)
+            console = Console(file=self.stream if self.stream is not None else sys.stderr)
             if console.is_terminal and not console.is_dumb_terminal:
                 self.status = console.status(self, spinner="dots")
                 self.status.start()
                 return
         except Exception:  # no rich, or another live display on this console
             self.status = None
-        print(f"compiling {self.what} ({self.note}) …", file=self.stream, flush=True)
+        self._say(f"compiling {self.what} ({self.note}) …")
+
+    def _say(self, text: str) -> None:
+        if self.stream is None:
+            log.info("%s", text)
+        else:
+            print(text, file=self.stream, flush=True)
 
     def close(self) -> None:
         if not self.shown:
             return
         if self.status is not None:
             self.status.stop()
-        print(f"compiled {self.what}: {self._totals(self.record.wall_s)} "
-              "(cached for the next runs)", file=self.stream, flush=True)
+        self._say(f"compiled {self.what}: {self._totals(self.record.wall_s)} "
+                  "(cached for the next runs)")
 
 
 _active = threading.local()
@@ -495,7 +505,7 @@ _last_record: CompileRecord | None = None
 def compile_notice(what: str, enabled: bool = True, stream: TextIO | None = None,
                    note: str = "first run only; cached afterwards"
                    ) -> Iterator[CompileRecord]:
-    """Tell the user, on stderr, when numba compiles inside the block; record what it compiled.
+    """Tell the user when numba compiles inside the block; record what it compiled.
 
     Parameters
     ----------
@@ -506,9 +516,11 @@ def compile_notice(what: str, enabled: bool = True, stream: TextIO | None = None
     enabled
         False records without printing (as :func:`record_compiles`).
     stream
-        Where to write (default ``sys.stderr``, looked up on entry). On a terminal the line
-        is a live status (spinner, functions compiled so far, seconds); elsewhere one line
-        when compilation starts and one with the totals at the end.
+        Where to write. On a terminal (stderr by default) the notice is a live status
+        (spinner, functions compiled so far, seconds); elsewhere one line when compilation
+        starts and one with the totals at the end: INFO records of the
+        ``hydrohex.compiling`` logger (:mod:`hydrohex.logs`), or lines on ``stream`` when
+        one is given.
 
     Yields
     ------
@@ -523,7 +535,7 @@ def compile_notice(what: str, enabled: bool = True, stream: TextIO | None = None
     record = CompileRecord()
     notice = None
     if enabled and not getattr(_active, "notice", False):
-        notice = _Notice(what, record, stream if stream is not None else sys.stderr, note)
+        notice = _Notice(what, record, stream, note)
         _active.notice = True
     listener = _CompileListener(record, notice.changed if notice is not None else None)
     try:

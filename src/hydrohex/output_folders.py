@@ -30,15 +30,17 @@ from __future__ import annotations
 
 import contextlib
 import json
+import logging
 import os
 import re
 import shutil
 import signal
-import sys
 import tempfile
 import threading
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path, PurePosixPath
+
+log = logging.getLogger(__name__)
 
 MANIFEST = ".hydrohex-manifest.json"
 
@@ -156,8 +158,8 @@ class Staging:
 
     def __exit__(self, kind, exc, tb) -> None:
         if exc is not None and not self._published and self.partial and self._holds_work():
-            print(f"hydrohex: the finished runs are kept in {self.path}; --resume "
-                  "continues from them", file=sys.stderr)
+            log.warning("the finished runs are kept in %s; --resume continues from them",
+                        self.path)
             return
         self._remove(self.path.parent)
 

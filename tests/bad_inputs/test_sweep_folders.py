@@ -106,14 +106,14 @@ def _stale(out):
                                              (_empty, "1 unreadable"),
                                              (_copied, "1 unreadable"),
                                              (_stale, "1 stored run(s) written for other")])
-def test_a_resumed_sweep_reruns_a_row_it_cannot_trust_and_says_so(tmp_path, capsys, damage,
+def test_a_resumed_sweep_reruns_a_row_it_cannot_trust_and_says_so(tmp_path, caplog, damage,
                                                                   why):
     out = tmp_path / "sweep"
     first = _sweep(out)
     damage(out)
-    capsys.readouterr()
+    caplog.clear()
     again = _sweep(out, resume=True)
-    assert why in capsys.readouterr().err
+    assert why in caplog.text  # a warning of the hydrohex logger
     assert sorted(again["run_id"]) == sorted(first["run_id"])
     pd.testing.assert_series_equal(again.sort_values("run_id")["eigenvalue_min"].reset_index(
         drop=True), first.sort_values("run_id")["eigenvalue_min"].reset_index(drop=True))

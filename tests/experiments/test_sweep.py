@@ -92,7 +92,7 @@ def _mtimes(runs):
     return {p.name: p.stat().st_mtime_ns for p in runs.glob("*.parquet")}
 
 
-def test_resume_reruns_what_was_written_for_other_settings_or_is_unreadable(tmp_path, capsys):
+def test_resume_reruns_what_was_written_for_other_settings_or_is_unreadable(tmp_path, caplog):
     """A row is reused only for the run it was written for: other settings (here the
     duration, as --quick would change it) or an unreadable or foreign file are run again,
     and the sweep says how many; the untouched row is not."""
@@ -102,10 +102,10 @@ def test_resume_reruns_what_was_written_for_other_settings_or_is_unreadable(tmp_
     before = _mtimes(runs)
     changed = [Task("X", "a", 0, {**RIG, "duration_s": 0.3}), tasks[1], tasks[2]]
     (runs / f"{tasks[1].run_id}.parquet").write_bytes(b"truncated")
-    capsys.readouterr()
+    caplog.clear()
     table = run_sweep(changed, tmp_path, workers=1, resume=True, progress=False)
     assert "1 stored run(s) written for other settings, parameters or code and 1 " \
-           "unreadable one(s) are run again" in capsys.readouterr().err
+           "unreadable one(s) are run again" in caplog.text  # a warning of the logger
     after = _mtimes(runs)
     assert after[f"{tasks[2].run_id}.parquet"] == before[f"{tasks[2].run_id}.parquet"]
     assert after[f"{tasks[0].run_id}.parquet"] != before[f"{tasks[0].run_id}.parquet"]
@@ -114,9 +114,10 @@ def test_resume_reruns_what_was_written_for_other_settings_or_is_unreadable(tmp_
     # a row copied under another run's name is not that run's
     (runs / f"{tasks[2].run_id}.parquet").write_bytes(
         (runs / f"{tasks[0].run_id}.parquet").read_bytes())
+    caplog.clear()
     table = run_sweep(changed, tmp_path, workers=1, resume=True, progress=False)
     assert sorted(table.run_id) == sorted(t.run_id for t in changed)
-    assert "1 unreadable" in capsys.readouterr().err
+    assert "1 unreadable" in caplog.text
 
 
 def test_the_digest_covers_the_parameter_file(tmp_path):

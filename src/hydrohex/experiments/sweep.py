@@ -22,19 +22,23 @@ import contextlib
 import functools
 import hashlib
 import json
+import logging
+import math
 import os
 import re
-import sys
 import time
 import traceback
 from collections.abc import Iterable
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
 
+from hydrohex.logs import Progress
 from hydrohex.output_folders import Staging, atomic_write
+
+log = logging.getLogger(__name__)
 
 STORE_PERIOD_S = 5e-3  # the stored signals' sample period
 STORE_TAIL_S = 1.0  # runs recorded faster than 1 kHz keep only their last second, unthinned
@@ -187,14 +191,83 @@ def _stored(task: Task, runs: Path) -> str:
 
 
 def read_table(out_dir: str | Path, tasks: Iterable[Task] | None = None) -> pd.DataFrame:
-    """All rows written in ``out_dir`` (of ``tasks`` only, when given)."""
+    """All rows written in ``out_dir`` (of ``tasks`` only, when given, with the settings
+    that differ between the levels of each experiment as columns: :func:`swept_settings`)."""
     files = sorted((Path(out_dir) / "runs").glob("*.parquet"))
     if tasks is not None:
+        tasks = list(tasks)
         wanted = {t.run_id for t in tasks}
         files = [f for f in files if f.stem in wanted]
     if not files:
         return pd.DataFrame()
-    return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+    table = pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+    if tasks is None:
+        return table
+    swept = swept_settings(tasks)
+    clash = sorted(set(swept.columns) & set(table.columns))
+    if clash:  # a setting named as a column of the rows: kept under its own name
+        swept = swept.rename(columns={c: f"setting_{c}" for c in clash})
+    return table.join(swept, on="run_id")
+
+
+def swept_settings(tasks: Iterable[Task]) -> pd.DataFrame:
+    """The settings that differ between the levels of each experiment, one row per task
+    (indexed by ``run_id``), one column per setting: a number, or a text (a name, a table
+    as JSON). A level that leaves a swept setting out has the ``Scenario``'s default
+    where the setting is a field of it (engine runs), else nothing (None / NaN)."""
+    tasks = list(tasks)
+    by_experiment: dict[str, dict[str, dict]] = {}
+    for t in tasks:
+        by_experiment.setdefault(t.experiment, {}).setdefault(t.level, t.settings)
+    swept: dict[str, list[str]] = {}  # experiment → its swept keys
+    for key, levels in by_experiment.items():
+        names = list(dict.fromkeys(k for s in levels.values() for k in s))
+        swept[key] = [k for k in names if len({_canonical(s.get(k, _ABSENT))
+                                                for s in levels.values()}) > 1]
+    columns = list(dict.fromkeys(k for keys in swept.values() for k in keys))
+    data = {}
+    for k in columns:
+        values = [_setting(t.settings, k) if k in swept[t.experiment] else None
+                  for t in tasks]
+        given = [v for v in values if v is not None]
+        if all(isinstance(v, int | float) and not isinstance(v, bool) for v in given):
+            data[k] = pd.Series([math.nan if v is None else float(v) for v in values],
+                                dtype=float)
+        else:
+            data[k] = pd.Series([None if v is None else _text(v) for v in values],
+                                dtype=object)
+    frame = pd.DataFrame(data, columns=columns)
+    frame.index = pd.Index([t.run_id for t in tasks], name="run_id")
+    return frame
+
+
+_ABSENT = object()
+
+
+def _canonical(value) -> str:
+    return "<absent>" if value is _ABSENT else json.dumps(value, sort_keys=True, default=repr)
+
+
+def _setting(settings: dict, key: str):
+    """A run's value of a setting, or the Scenario's default for an engine run."""
+    if key in settings:
+        return "none" if settings[key] is None else settings[key]  # None: off, e.g. a filter
+    if settings.get("kind", "engine") != "engine":
+        return None
+    import dataclasses
+
+    from hydrohex.simulation import Scenario
+
+    default = {f.name: f.default for f in dataclasses.fields(Scenario)}.get(key)
+    return None if default is dataclasses.MISSING else default
+
+
+def _text(value) -> str:
+    if isinstance(value, str):
+        return value
+    if isinstance(value, dict | list | tuple):
+        return json.dumps(value, sort_keys=True, ensure_ascii=False)
+    return str(value)
 
 
 def run_sweep(tasks: list[Task], out_dir: str | Path, executor: Executor | None = None, *,
@@ -223,9 +296,9 @@ def _run_pending(tasks, out: Path, executor, workers, resume, progress) -> None:
     state = {t.run_id: _stored(t, runs) if resume else "missing" for t in tasks}
     redo = {why: sum(v == why for v in state.values()) for why in ("stale", "unreadable")}
     if any(redo.values()):
-        print(f"resume: {redo['stale']} stored run(s) written for other settings, parameters "
-              f"or code and {redo['unreadable']} unreadable one(s) are run again",
-              file=sys.stderr)
+        log.warning("resume: %d stored run(s) written for other settings, parameters or "
+                    "code and %d unreadable one(s) are run again", redo["stale"],
+                    redo["unreadable"])
     pending = [t for t in tasks if state[t.run_id] != "ok"]
     for t in pending:
         for suffix in (".parquet", ".nc"):
@@ -260,21 +333,27 @@ def _end_with_parent(parent: int) -> None:
         os._exit(1)
 
 
-def _drive(executor, pending, out, skipped, total, progress) -> None:
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeRemainingColumn,
-    )
+def _runs_done(done: float, total: float, fields: dict) -> str:
+    return f"{done:.0f}/{total:.0f} runs, {fields['failed']} failed"
 
-    columns = (TextColumn("[bold]sweep"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("{task.fields[failed]} failed"), TimeRemainingColumn())
-    with Progress(*columns, disable=not progress, transient=False) as bar:
-        job = bar.add_task("runs", total=total, completed=skipped, failed=0)
-        failed = 0
-        futures = [executor.submit(run_task, t, out) for t in pending]
-        for future in as_completed(futures):
-            failed += future.result()["status"] != "ok"
-            bar.update(job, advance=1, failed=failed)
+
+def _drive(executor, pending, out, skipped, total, progress) -> None:
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    log.info("sweep: %d run(s) to do, %d of %d written already", len(pending), skipped,
+             total)
+    failed = 0
+    with Progress("sweep", total, _runs_done, enabled=progress, log=log, transient=False,
+                  failed=0) as bar:
+        bar.update(skipped)
+        waiting = {executor.submit(run_task, t, out) for t in pending}
+        while waiting:
+            finished, waiting = wait(waiting, timeout=5.0, return_when=FIRST_COMPLETED)
+            for future in finished:
+                row = future.result()
+                failed += row["status"] != "ok"
+                log.debug("run %s: %s in %.1f s%s", row["run_id"], row["status"],
+                          row["wall_s"], f" ({row['error']})" if row["error"] else "")
+                bar.update(advance=1, failed=failed)
+            if not finished:
+                bar.tick()

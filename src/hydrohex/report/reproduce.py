@@ -21,20 +21,32 @@ from hydrohex.experiments import EXPERIMENTS, Experiment, read_table, run_sweep,
 from hydrohex.experiments.sweep import staging, task_files
 
 
+def setting_columns(rows: pd.DataFrame) -> list[str]:
+    """The columns of a sweep's rows that are settings (the swept values,
+    :func:`hydrohex.experiments.sweep.swept_settings`), not metrics."""
+    from hydrohex.experiments.runs import SETTINGS
+
+    return [c for c in rows.columns if c in SETTINGS or c.startswith("setting_")]
+
+
 def level_table(rows: pd.DataFrame, experiment: Experiment) -> pd.DataFrame:
-    """One row per level: the mean of every metric over its repetitions, and ``status``
-    (``ok``, or the first error of a failed repetition)."""
+    """One row per level: the settings that differ between the levels (when the rows carry
+    them, as :func:`~hydrohex.experiments.read_table` with the tasks gives them), the mean
+    of every metric over its repetitions, and ``status`` (``ok``, or the first error of a
+    failed repetition)."""
     rows = rows[rows.experiment == experiment.key]
     order = [lv for lv in experiment.levels if lv in set(rows.level)]
     from hydrohex.analysis import health
 
     details = [] if experiment.health else [c for c in health.COLUMNS
                                              if c != "health_warnings"]
+    settings = setting_columns(rows)
     numeric = rows.drop(columns=["experiment", "repetition", "run_id", "status", "error",
-                                 "pid", "wall_s", "digest", "signals", *details],
+                                 "pid", "wall_s", "digest", "signals", *details, *settings],
                         errors="ignore")
     table = numeric.groupby("level").mean(numeric_only=True).reindex(order)
     table = table.dropna(axis=1, how="all")  # metrics this experiment's runs do not make
+    swept = rows.groupby("level")[settings].first().reindex(order).dropna(axis=1, how="all")
     status = rows.groupby("level").apply(
         lambda g: "ok" if (g.status == "ok").all() else g.error[g.status != "ok"].iloc[0],
         include_groups=False)
@@ -43,7 +55,7 @@ def level_table(rows: pd.DataFrame, experiment: Experiment) -> pd.DataFrame:
         table["supervisor_reason"] = rows.groupby("level").supervisor_reason.first()
     if experiment.columns:
         table = table[[c for c in experiment.columns if c in table.columns]]
-    return table
+    return pd.concat([swept, table], axis=1)
 
 
 def health_warnings(rows: pd.DataFrame, experiment: Experiment) -> list[str]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import logging
 import math
 import sys
 from dataclasses import dataclass, field
@@ -15,6 +16,7 @@ from hydrohex import blocks, trajectories
 from hydrohex.compiling import compile_notice
 from hydrohex.control.inner import CdpSettings, HydraulicBelief, IndiSettings, PidSettings
 from hydrohex.control.outer import ComputedTorqueSettings, IndiMotionSettings
+from hydrohex.logs import Progress
 from hydrohex.mechanics import check_trajectory, inverse_dynamics, joint_trajectory
 from hydrohex.parameters import MachineParameters, load_parameters, pack_mechanics
 from hydrohex.simulation import kernels as sk
@@ -24,6 +26,8 @@ from hydrohex.simulation.plant import SupplyProfile
 
 if TYPE_CHECKING:
     import xarray as xr
+
+log = logging.getLogger(__name__)
 
 
 class SimulationError(RuntimeError):
@@ -519,15 +523,15 @@ def simulate(scn: Scenario | None = None, progress: bool = False) -> xr.Dataset:
     dt = scn.plant_period_s
     n_steps = asm.n_steps
     chunk = max(1, round(0.5 / dt))
-    bar = _progress(progress, scn.end_s)
+    log.debug("simulating %.4g s: %s, plant sub-steps %s, valve sub-steps %s", scn.end_s,
+              describe(scn), asm.substeps.get("plant_substeps"),
+              asm.substeps.get("valve_substeps"))
     status, step, leg = sk.STATUS_OK, 0, -1
-    with bar:
-        task = bar.add_task("simulating", total=n_steps * dt) if progress else None
+    with Progress("simulating", n_steps * dt, _simulated, enabled=progress, log=log) as bar:
         for begin in range(0, n_steps, chunk):
             end = min(n_steps, begin + chunk)
             status, step, leg = advance(asm, begin, end, record)
-            if progress:
-                bar.update(task, completed=end * dt)
+            bar.update(end * dt)
             if status != sk.STATUS_OK:
                 break
     raise_for_status(scn, status, step, leg)
@@ -588,19 +592,5 @@ def initial_plant(scn: Scenario, jt):
     return pl, x, w, substeps
 
 
-class _NoProgress:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
-
-
-def _progress(enabled: bool, total_s: float):
-    if not enabled:
-        return _NoProgress()
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-
-    return Progress(TextColumn("[bold]{task.description}"), BarColumn(),
-                    TextColumn("{task.completed:.1f}/{task.total:.1f} s simulated"),
-                    TimeRemainingColumn(), transient=True)
+def _simulated(done: float, total: float, fields: dict) -> str:
+    return f"{done:.1f} of {total:.1f} s simulated"
