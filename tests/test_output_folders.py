@@ -320,7 +320,7 @@ def test_a_failed_run_leaves_its_folder_as_it_was(tmp_path, monkeypatch, capsys)
     # the figure of another run fails after the two datasets were written
     longer = [a.replace("0.5", "0.6") for a in RUN]
     with monkeypatch.context() as m:
-        _fail_after(m, figures, "tracking_error_figure")
+        _fail_after(m, figures, "comparison_figure")
         assert main([*longer, str(out)]) == 2
         assert _snapshot(out) == before
         assert main([*longer, str(tmp_path / "new")]) == 2

@@ -389,7 +389,7 @@ def _run(args: argparse.Namespace) -> int:
     from hydrohex import exports
     from hydrohex.analysis import metrics
     from hydrohex.parameters import pack_mechanics
-    from hydrohex.report.figures import tracking_error_figure
+    from hydrohex.report.figures import comparison_figure, manoeuvre_start_s
     from hydrohex.simulation import simulate, tracking_metrics
 
     console = Console()
@@ -469,7 +469,8 @@ def _run(args: argparse.Namespace) -> int:
     files = {f"run{'' if n == outers[0] else '_' + n}.{fmt}":
              (lambda path, d=results[n][0], f=fmt: exports.export(d, path, f))
              for n in outers for fmt in formats}
-    files["tracking_errors.png"] = lambda path: tracking_error_figure(ds, mech, path)
+    files["tracking_errors.png"] = lambda path: comparison_figure(
+        {n: results[n][0] for n in outers}, mech, path, manoeuvre_start_s(scn.trajectory))
     files["metrics.csv"] = lambda path: pd.DataFrame(
         {n: results[n][1] for n in outers}).to_csv(path)
     publish(out, "run", files, legacy=(*(f"run*.{f}" for f in exports.FORMATS),

@@ -8,6 +8,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+import numpy as np
 import xarray as xr
 
 from hydrohex.mechanics import forward_kinematics_series
@@ -47,3 +48,82 @@ def tracking_error_figure(ds: xr.Dataset, mech, path: str | Path) -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+#: one colour per controller, the reference in black (the thesis's figures: one colour each)
+COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
+NAMES = {"indi": "dual INDI", "feedforward_pd": "feedforward + PD",
+         "computed_torque": "computed torque"}
+
+
+def manoeuvre_start_s(trajectory) -> float:
+    """When a trajectory's manoeuvre begins: after a §4.5 lead-in (rest, blend to the first
+    pose, hold), else 0."""
+    return float(getattr(trajectory, "start_s", 0.0)) if getattr(trajectory, "lead_in",
+                                                                  False) else 0.0
+
+
+def comparison_figure(runs: dict, mech, path: str | Path, start_s: float = 0.0) -> Path:
+    """:func:`comparison` saved as a PNG at ``path``."""
+    fig = comparison(runs, mech, start_s)
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def comparison(runs: dict, mech, start_s: float = 0.0):
+    """The thesis's comparison of motion controllers (Fig. 5.12–5.15 style) for one or more
+    runs of the same reference: the reference heave and pitch beside each run's (by forward
+    kinematics of the jack lengths), and each run's largest leg error, Cartesian position
+    error and attitude error over time. The lead-in before ``start_s`` is shaded (the
+    manoeuvre the thesis shows begins there); one colour per controller."""
+    from hydrohex.simulation.result import pose_values
+
+    first = next(iter(runs.values()))
+    t = first.time.values
+    ref = pose_values(first, True)
+    fig, axes = plt.subplots(4, 1, figsize=(9.5, 10), sharex=True, constrained_layout=True)
+    # the reference: the coordinates that move (> 1 mm or 1 mrad), translations in mm on the
+    # left, rotations in degrees on the right
+    twin = axes[0].twinx()
+    styles = iter(("-", "--", ":", "-."))
+    for j, symbol in enumerate(("x", "y", "z", r"\phi", r"\theta", r"\psi")):
+        if np.ptp(ref[:, j]) < 1e-3:
+            continue
+        ax, scale, unit = (axes[0], 1e3, "mm") if j < 3 else (twin, np.degrees(1.0), "deg")
+        ax.plot(t, scale * ref[:, j], color="k", ls=next(styles), lw=1.1,
+                label=f"reference ${symbol}_d$ ({unit})")
+    axes[0].set_ylabel("reference translation (mm)")
+    twin.set_ylabel("reference rotation (deg)")
+    for k, (name, ds) in enumerate(runs.items()):
+        colour, label = COLOURS[k % len(COLOURS)], NAMES.get(name, name)
+        pose = forward_kinematics_series(ds.jack_length.values, mech)
+        leg = np.abs((ds.jack_length - ds.jack_length_ref).values).max(axis=1)
+        axes[1].plot(t, 1e3 * leg, color=colour, lw=0.8, label=label)
+        e = pose - ref
+        axes[2].plot(t, 1e3 * np.linalg.norm(e[:, :3], axis=1), color=colour, lw=0.8)
+        axes[3].plot(t, 1e3 * np.abs(e[:, 3:]).max(axis=1), color=colour, lw=0.8)
+    axes[1].set_ylabel(r"$\max_i |q_i - q_{d,i}|$ (mm)")
+    axes[2].set_ylabel(r"$\|\mathbf{c} - \mathbf{c}_d\|$ (mm)")
+    axes[3].set_ylabel(r"$\max |\Theta - \Theta_d|$ (mrad)")
+    axes[3].set_xlabel("time $t$ (s)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        if start_s > 0:
+            ax.axvspan(t[0], start_s, color="0.92", zorder=0)
+    if start_s > 0:
+        axes[0].text(0.5 * start_s, 0.95, "lead-in (§4.5)",
+                     transform=axes[0].get_xaxis_transform(), ha="center", va="top",
+                     fontsize=8, color="0.4")
+    lines = [*axes[0].get_legend_handles_labels()[0], *twin.get_legend_handles_labels()[0],
+             *axes[1].get_legend_handles_labels()[0]]
+    fig.legend(lines, [line.get_label() for line in lines], loc="outside lower center",
+               ncol=min(len(lines), 4), fontsize=8, frameon=False)
+    scn = first.attrs
+    fig.suptitle(f"{scn.get('machine', '')}, {scn.get('trajectory', '')}: "
+                 f"{' against '.join(NAMES.get(n, n) for n in runs)}\n"
+                 f"{scn.get('actuator', '')} legs, {scn.get('inner_controller', '')} force loop; "
+                 "Cartesian pose by forward kinematics of the jack lengths (thesis §5.5.3)",
+                 fontsize=10)
+    return fig
