@@ -28,7 +28,7 @@ def exact_valve(srs):
 
 def test_rig_mass_obeys_newton(srs):
     ds = simulate_rig(srs, "indi", duration_s=0.5)
-    t, f, q = ds.time.values, ds.force.values, ds.position.values
+    t, f, q = ds.time.values, ds.force.values, ds.jack_displacement.values
     dt = t[1] - t[0]
     # q̈ = F / m, integrated twice from rest (trapezoidal; F is smooth between steps)
     v = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) / 1500.0) * dt])
@@ -338,7 +338,7 @@ def test_cdp_with_an_exact_model_is_the_first_order_loop_of_eq_3_36(exact_valve,
     after = ds.time.values - 0.125
     window = (after > 0.003) & (after < 0.02)
     rate = -np.polyfit(after[window], np.log(np.abs(e[window])), 1)[0]
-    q = float(ds.position.sel(time=0.135, method="nearest"))
+    q = float(ds.jack_displacement.sel(time=0.135, method="nearest"))
     b = belief
     v1 = b.piston_area_m2 * (b.half_stroke_m + q) + b.dead_volume_1_m3
     v2 = b.piston_area_m2 * (b.half_stroke_m - q) + b.dead_volume_2_m3
