@@ -415,6 +415,10 @@ def test_staging_inside_a_folder_whose_parent_cannot_take_it(tmp_path, monkeypat
     assert not [p for p in out.iterdir() if "staging" in p.name]
 
 
+#: the environment as the suite found it (earlier tests may leave variables set)
+PRISTINE_ENV = dict(os.environ)
+
+
 @pytest.mark.skipif(not hasattr(os, "killpg"), reason="process groups: POSIX")
 def test_ctrl_c_ends_a_sweep_soon_and_leaves_its_folder_as_it_was(tmp_path):
     """A real Ctrl-C (SIGINT to the sweep's process group, its pool's workers included):
@@ -424,11 +428,15 @@ def test_ctrl_c_ends_a_sweep_soon_and_leaves_its_folder_as_it_was(tmp_path):
     out.mkdir()
     (out / "notes.txt").write_text("the user's")
     before = _snapshot(out)
+    def fresh_signals():  # a user's shell: default dispositions, whatever the suite set
+        for s in (signal.SIGINT, signal.SIGTERM, signal.SIGCHLD):
+            signal.signal(s, signal.SIG_DFL)
+
     proc = subprocess.Popen(
         [sys.executable, "-m", "hydrohex.cli", "sweep", "S4", "--repetitions", "2000",
          "--workers", "1", "--no-progress", "--output", str(out)],
         start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+        env=PRISTINE_ENV, preexec_fn=fresh_signals)
     runs = tmp_path / ".sw.sweep-S4.partial" / "runs"
     deadline = time.monotonic() + 300
     while len(list(runs.glob("*.parquet"))) < 2:
