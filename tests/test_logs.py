@@ -130,9 +130,12 @@ def test_piped_progress_verbosity_and_log_file(tmp_path):
 
 
 def test_log_file_errors_and_command_errors_in_the_log(tmp_path, capsys):
-    assert main(["--log-file", str(tmp_path), "list"]) == 2
-    assert capsys.readouterr().err.strip() == f"hydrohex: error: --log-file {tmp_path}: is a " \
-                                              "folder"
+    res = _cli(["--log-file", str(tmp_path), "list"])  # no logging configured: one line
+    assert res.returncode == 2
+    assert res.stderr == f"hydrohex: error: --log-file {tmp_path}: is a folder\n"
+    assert _cli(["--log-file", str(tmp_path / "no" / "such.log"), "list"]).stderr == (
+        f"hydrohex: error: --log-file {tmp_path / 'no' / 'such.log'}: cannot be written "
+        "(No such file or directory)\n")
     log_file = tmp_path / "err.log"
     assert main(["run", "--log-file", str(log_file), "--profile", "profile1", "--duration",
                  "-1"]) == 2

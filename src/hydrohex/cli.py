@@ -491,8 +491,8 @@ def _sweep_summary(args, e, tasks, folder: Path, repetitions: int | None) -> int
     console.print(f"[bold]{e.key}[/]: {e.title} ({e.section})")
     columns = text.columns_for(table, e)  # what fits 80 columns, in mm, % of A_p P_s, …
     print(text.render(table, columns))
-    if repetitions is not None:
-        print(f"standard deviation over the {repetitions} repetition(s), same units:")
+    if repetitions is not None and repetitions > 1:  # (one run per level has no spread)
+        print(f"standard deviation over the {repetitions} repetitions, same units:")
         print(text.render(text.spread_table(rows, e, table.index), columns, status=False))
     for v in rp.verdicts(e, table):
         console.print(f"  thesis: {v['thesis']}\n    ours: {v['ours']} — {v['criterion']}: "

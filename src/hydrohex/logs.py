@@ -127,8 +127,10 @@ def configure(level: int = logging.INFO, log_file: str | Path | None = None) -> 
 
 
 def to_file(level: int, message: str, *args) -> None:
-    """A record for the log file only (what the command line prints itself)."""
-    logger.log(level, message, *args, extra={"file_only": True})
+    """A record for the log file only (what the command line prints itself); nothing
+    without a log file (Python's last-resort handler would print it again)."""
+    if any(isinstance(h, logging.FileHandler) for h in logger.handlers):
+        logger.log(level, message, *args, extra={"file_only": True})
 
 
 # ------------------------------------------------------------------ progress
