@@ -338,22 +338,31 @@ def _runs_done(done: float, total: float, fields: dict) -> str:
 
 
 def _drive(executor, pending, out, skipped, total, progress) -> None:
-    from concurrent.futures import FIRST_COMPLETED, wait
+    """Submit the runs and take their rows as they finish. A finished future puts itself
+    on a queue (its callback), so that waiting is one queue read, which Ctrl-C interrupts
+    cleanly, and a quiet stretch still gets its progress line (``bar.tick``); waiting on
+    the futures themselves (``concurrent.futures.wait``) would lock every one of them on
+    each call, and a Ctrl-C in the middle left some locked, hanging the pool's shutdown."""
+    import queue
 
     log.info("sweep: %d run(s) to do, %d of %d written already", len(pending), skipped,
              total)
     failed = 0
+    finished: queue.Queue = queue.Queue()
     with Progress("sweep", total, _runs_done, enabled=progress, log=log, transient=False,
                   failed=0) as bar:
         bar.update(skipped)
-        waiting = {executor.submit(run_task, t, out) for t in pending}
-        while waiting:
-            finished, waiting = wait(waiting, timeout=5.0, return_when=FIRST_COMPLETED)
-            for future in finished:
-                row = future.result()
-                failed += row["status"] != "ok"
-                log.debug("run %s: %s in %.1f s%s", row["run_id"], row["status"],
-                          row["wall_s"], f" ({row['error']})" if row["error"] else "")
-                bar.update(advance=1, failed=failed)
-            if not finished:
-                bar.tick()
+        for t in pending:
+            executor.submit(run_task, t, out).add_done_callback(finished.put)
+        for _ in pending:
+            while True:
+                try:
+                    future = finished.get(timeout=5.0)
+                    break
+                except queue.Empty:
+                    bar.tick()
+            row = future.result()
+            failed += row["status"] != "ok"
+            log.debug("run %s: %s in %.1f s%s", row["run_id"], row["status"], row["wall_s"],
+                      f" ({row['error']})" if row["error"] else "")
+            bar.update(advance=1, failed=failed)
