@@ -178,7 +178,8 @@ def _build_parser() -> argparse.ArgumentParser:
     _sweep_options(rep)
 
     bey = _sub(sub, "beyond", "beyond the thesis: online adaptation, derivative estimators, "
-                              "the survey's baselines, asymmetric cylinders (a report)")
+                              "the survey's baselines, asymmetric cylinders, pressure sensed "
+                              "at the valve (a report)")
     bey.add_argument("--keys", default=None, metavar="KEYS",
                      help="comma-separated experiment keys (default all; hydrohex list "
                           "experiments)")

@@ -45,6 +45,9 @@ def test_m3_with_chamber_sensing_and_the_full_line_losses():
     bare = _run("chamber", "indi", False)
     assert abs(bare["oscillation_hz"] / FIRST_MODE_HZ - 1) < 0.2
     assert bare["oscillation_amplitude"] > 5e5
+    # the sensors at the chamber see the chamber's line (their noise is 0.05 bar σ)
+    assert bare["oscillation_sensed_hz"] == bare["oscillation_hz"]
+    assert abs(bare["oscillation_sensed_amplitude"] / bare["oscillation_amplitude"] - 1) < 0.05
     filtered = _run("chamber", "indi", True)
     assert filtered["oscillation_amplitude"] < 0.05 * bare["oscillation_amplitude"]
 
@@ -56,6 +59,10 @@ def test_valve_sensing_with_h_t_still_oscillates(controller):
     m = _run("valve", controller, True)
     assert 210.0 < m["oscillation_hz"] < 235.0
     assert m["oscillation_amplitude"] > 5e5
+    # the port, next to the mode's pressure antinode, swings several times the chamber's:
+    # the run metrics' oscillation_sensed_* read it (B5a shows both)
+    assert m["oscillation_sensed_hz"] == m["oscillation_hz"]
+    assert m["oscillation_sensed_amplitude"] > 3.0 * m["oscillation_amplitude"]
 
 
 def test_valve_sensing_without_h_t_oscillates_far_above_the_first_mode():

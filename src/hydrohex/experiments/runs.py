@@ -462,6 +462,10 @@ def _engine(settings: dict, machine: MachineParameters | None):
                                               truth.stroke.neutral_length_m, start))
     if settings.get("oscillation"):
         out.update(metrics.dominant_frequency(ds, start_s=start))
+        # and as the inner loop's sensors saw it (at the valve port when they sit there)
+        sensed = metrics.dominant_frequency(ds, "load_pressure_measured", start_s=start)
+        out.update({k.replace("oscillation", "oscillation_sensed"): v
+                    for k, v in sensed.items()})
     if "acceptance" in settings:  # a motion-system test (AR-144) on the measured motion
         from hydrohex.analysis import acceptance
 

@@ -66,6 +66,8 @@ SYMBOLS = {
     "rho_s": r"$\rho = \max|e|\,/\max|\dot q|$",
     "delta_rms_pa_s": r"RMS $\delta$", "pseudo_control_rms_pa_s": r"RMS $v$",
     "oscillation_hz": "dominant oscillation", "oscillation_amplitude": "oscillation amplitude",
+    "oscillation_sensed_hz": "dominant oscillation at the sensors",
+    "oscillation_sensed_amplitude": "oscillation amplitude at the sensors",
     "eigenvalue_min": r"smallest $\lambda(\hat G G^{-1})$",
     "eigenvalue_max": r"largest $\lambda(\hat G G^{-1})$",
 }

@@ -36,6 +36,8 @@ UNITS: dict[str, tuple[str, str, float]] = {
     "pseudo_control_rms_pa_s": ("v RMS", "bar/s", 1e-5),
     "oscillation_hz": ("oscillation", "Hz", 1.0),
     "oscillation_amplitude": ("osc. ampl.", "bar", 1e-5),
+    "oscillation_sensed_hz": ("osc. sensed", "Hz", 1.0),
+    "oscillation_sensed_amplitude": ("osc. sensed ampl.", "bar", 1e-5),
     "eigenvalue_min": ("λ min", "", 1.0),
     "eigenvalue_max": ("λ max", "", 1.0),
     "unit_eigenvalues": ("count of λ = 1", "", 1.0),

@@ -20,6 +20,10 @@ pressure at the valve a force controller regulates the lines' flow-dependent dro
 the force, and the default pole-matched modes carry 9.3 × the laminar DC resistance (2 bar
 at the rated flow instead of 0.21). B5b's last two levels show what that artefact does.
 
+Oscillation amplitudes are of the chamber's P_L (M3's metric); the findings show beside
+them the amplitude in the signal the inner loop measured (the port's, with the sensors at
+the valve; ``oscillation_sensed_*``).
+
 Claims (this project's, from the linear analysis and the synchronisation rule, stated
 before the runs): the oscillation of the thesis's INDI and CdP at the valve above 5 bar at
 200–260 Hz, and below 5 % of it with the notch (CdP's misses in the circle: 4.4 bar at
@@ -67,7 +71,10 @@ B5A = Experiment(
                "valve",
                f"{name}, valve above 5 bar at 200–260 Hz",
                lambda t, k=f"{name}, valve": f"{_m(t, k, 'oscillation_amplitude') / 1e5:.1f} "
-                                             f"bar at {_m(t, k, 'oscillation_hz'):.0f} Hz",
+                                             f"bar at {_m(t, k, 'oscillation_hz'):.0f} Hz "
+                                             "(at the sensors "
+                                             f"{_m(t, k, 'oscillation_sensed_amplitude') / 1e5:.1f}"
+                                             " bar)",
                lambda t, k=f"{name}, valve": _m(t, k, "oscillation_amplitude") > 5e5
                and 200 <= _m(t, k, "oscillation_hz") <= 260,
                source="hydrohex.analysis.inner_loop: unstable at 230–255 Hz at null (the port "
