@@ -86,6 +86,21 @@ def test_damping_alone_does_not_stabilise_valve_sensing():
     assert not inner_loop(_scn(beta=16 * BETA), "valve").stable
 
 
+def test_the_line_damping_each_controller_needs_at_the_valve():
+    """How much damping of the line's first mode would make valve-side sensing stable at
+    null, the rest of the model as it is (the mode's ζ grows as β: 0.0115 at the laminar
+    line's β, srs.toml [line]). CdP: from about 7 × (ζ ≈ 0.08; unstable at 6 ×, stable at
+    8 ×); Chapter 5's INDI (K_p = 80): from about 16 × (ζ ≈ 0.18); Chapter 4's (K_p = 200):
+    at no damping up to 64 × (ζ ≈ 0.7). A measured damping of the SRS's line mode (a
+    pressure spectrum at rest with the sensors at the valve) would settle the default."""
+    def stable(controller, kp, times):
+        return inner_loop(_scn(controller, kp=kp, beta=times * BETA), "valve").stable
+
+    assert [stable("cdp", None, m) for m in (6, 8)] == [False, True]
+    assert [stable("indi", 80.0, m) for m in (14, 18)] == [False, True]
+    assert not any(stable("indi", None, m) for m in (1, 4, 16, 32, 64))
+
+
 def test_without_the_proportional_path_the_mode_needs_8x_damping():
     """Step 3: with K_p → 0 the filtered-derivative path is unstable at laminar damping and
     at 3 ×, stable from 8 ×."""

@@ -35,7 +35,9 @@ Why the sensing location matters (each step checked by tests/analysis/test_inner
    the port is a pressure antinode (its peak ≈ ω C_ch Z_0 ≈ 8 × the chamber's).
 2. INDI's proportional term K_p (F_ref/A_p − P_L) and CdP's K_c P_L feed that raw
    pressure back, unfiltered: with the valve's lag the loop is unstable at 230–255 Hz,
-   and a line damped 16 × more (mode-1 ζ 0.18) still is.
+   and a line damped 16 × more (mode-1 ζ 0.18) still is for Chapter 4's INDI; CdP is
+   stable from ζ ≈ 0.08, Chapter 5's INDI (K_p = 80) from ζ ≈ 0.18, Chapter 4's
+   (K_p = 200) at none up to ζ ≈ 0.7.
 3. Without the proportional path (K_p → 0) the synchronised H_t's lag at the mode (≈ 165°)
    makes the filtered-derivative path unstable at ~209 Hz unless the mode is damped
    about 8 × more than laminar friction gives (ζ ≈ 0.09).
