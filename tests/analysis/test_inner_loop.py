@@ -101,6 +101,19 @@ def test_the_line_damping_each_controller_needs_at_the_valve():
     assert not any(stable("indi", None, m) for m in (1, 4, 16, 32, 64))
 
 
+def test_no_line_damping_gives_m3_with_the_sensors_at_the_valve():
+    """… and M3 (INDI without H_t) with the sensors at the valve is unstable far above the
+    line mode, near 520 Hz, at every damping from 1 × to 64 ×, while with the sensors in
+    the chamber it is unstable below the mode at every damping: no line damping makes the
+    thesis's two valve-side findings (H_t stabilises; without it, ~200 Hz) hold together
+    on this model."""
+    for times in (1, 8, 64):
+        valve = inner_loop(_scn(beta=times * BETA, indi_filter=False), "valve")
+        assert not valve.stable and valve.frequency_hz > 2.0 * FIRST_MODE_HZ
+        chamber = inner_loop(_scn(beta=times * BETA, indi_filter=False), "chamber")
+        assert not chamber.stable and 0.5 * FIRST_MODE_HZ < chamber.frequency_hz < FIRST_MODE_HZ
+
+
 def test_without_the_proportional_path_the_mode_needs_8x_damping():
     """Step 3: with K_p → 0 the filtered-derivative path is unstable at laminar damping and
     at 3 ×, stable from 8 ×."""
