@@ -19,7 +19,8 @@ def test_comparison_shows_both_controllers_the_reference_and_the_lead_in(tmp_pat
     traj = trajectories.profile1(rest_until_s=0.5, move_until_s=1.0, start_s=1.5)
     assert manoeuvre_start_s(traj) == 1.5
     assert manoeuvre_start_s(trajectories.profile1(lead_in=False)) == 0.0
-    runs = {outer: simulate(Scenario(trajectory=traj, duration_s=3.0, outer_controller=outer))
+    runs = {outer: simulate(Scenario(trajectory=traj, duration_s=3.0, outer_controller=outer,
+                                     actuator="hydraulic", inner_controller="indi"))
             for outer in ("indi", "feedforward_pd")}
     mech = pack_mechanics(load_parameters())
     fig = comparison(runs, mech, start_s=1.5)
@@ -40,3 +41,24 @@ def test_comparison_shows_both_controllers_the_reference_and_the_lead_in(tmp_pat
     plt.close(fig)
     path = comparison_figure(runs, mech, tmp_path / "c.png", start_s=1.5)
     assert path.stat().st_size > 30_000
+
+
+def test_a_record_inside_the_lead_in_is_drawn_to_its_end_and_says_so():
+    """A short run (it ends before the manoeuvre, at rest): the time axis is the record's,
+    the reference panel says the reference is at rest instead of staying empty, no empty
+    rotation axis, and the INDI motion loop on ideal force sources is not called dual
+    INDI."""
+    traj = trajectories.profile1(rest_until_s=0.5, move_until_s=1.0, start_s=1.5)
+    runs = {"indi": simulate(Scenario(trajectory=traj, duration_s=0.4, outer_controller="indi",
+                                      actuator="force_source"))}
+    fig = comparison(runs, pack_mechanics(load_parameters()), start_s=1.5)
+    t = runs["indi"].time.values
+    np.testing.assert_allclose(fig.axes[3].get_xlim(), (t[0], t[-1]))
+    texts = " ".join(x.get_text() for x in fig.axes[0].texts)
+    assert "at rest" in texts and "starts at 1.5 s, after this record" in texts
+    assert len(fig.axes[0].lines) == 1  # the resting heave, drawn
+    assert not fig.axes[-1].axison  # the rotation twin, with nothing to show, hidden
+    labels = [t.get_text() for legend in fig.legends for t in legend.get_texts()]
+    assert "INDI motion loop" in labels and "dual INDI" not in labels
+    assert "no force loop" in fig._suptitle.get_text()
+    plt.close(fig)

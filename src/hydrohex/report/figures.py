@@ -1,4 +1,5 @@
-"""Figures of a run's tracking errors (matplotlib, no screen needed)."""
+"""Figures of runs: the flagship's comparison of motion controllers (matplotlib, no screen
+needed)."""
 
 from __future__ import annotations
 
@@ -9,52 +10,25 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-import xarray as xr
 
 from hydrohex.mechanics import forward_kinematics_series
-
-
-def tracking_error_figure(ds: xr.Dataset, mech, path: str | Path) -> Path:
-    """Plot leg, Cartesian position and attitude errors of a run against time; save PNG.
-
-    The Cartesian pose is reconstructed from the jack lengths by forward kinematics (what a
-    real SRS can measure), as in :func:`hydrohex.simulation.tracking_metrics`.
-    """
-    t = ds.time.values
-    leg_err = (ds.jack_length - ds.jack_length_ref).values
-    from hydrohex.simulation.result import pose_values
-
-    cart_err = forward_kinematics_series(ds.jack_length.values, mech) - pose_values(ds, True)
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True, constrained_layout=True)
-    for i in range(6):
-        axes[0].plot(t, 1e3 * leg_err[:, i], lw=0.8, label=f"leg {i + 1}")
-    axes[0].set_ylabel("jack length error (mm)")
-    axes[0].legend(ncol=6, fontsize=8, loc="upper left")
-    for j, name in enumerate("xyz"):
-        axes[1].plot(t, 1e3 * cart_err[:, j], lw=0.8, label=name)
-    axes[1].set_ylabel("position error (mm)")
-    axes[1].legend(ncol=3, fontsize=8, loc="upper left")
-    for j, name in enumerate(("roll", "pitch", "yaw")):
-        axes[2].plot(t, 1e3 * cart_err[:, 3 + j], lw=0.8, label=name)
-    axes[2].set_ylabel("attitude error (mrad)")
-    axes[2].set_xlabel("time (s)")
-    axes[2].legend(ncol=3, fontsize=8, loc="upper left")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    fig.suptitle(f"{ds.attrs.get('machine', '')} on {ds.attrs.get('trajectory', '')}: "
-                 f"tracking errors ({ds.attrs.get('actuator', '')} legs, "
-                 f"{ds.attrs.get('outer_controller', '')})")
-    path = Path(path)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
-
 
 #: one colour per controller, the reference in black (the thesis's figures: one colour each)
 COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
 NAMES = {"indi": "dual INDI", "feedforward_pd": "feedforward + PD",
          "computed_torque": "computed torque", "robust_sliding": "robust sliding mode",
          "adaptive": "adaptive"}
+#: the force loops' names in a figure
+FORCE_LOOPS = {"passthrough": "no force loop (ideal force sources)", "indi": "INDI force loop",
+               "cdp": "CdP force loop", "pid": "PID force loop"}
+
+
+def controller_name(outer: str, inner: str = "indi") -> str:
+    """A motion controller's name in a figure: the INDI motion loop is "dual INDI" only on
+    an INDI force loop."""
+    if outer == "indi" and not str(inner).startswith("indi"):
+        return "INDI motion loop"
+    return NAMES.get(outer, outer)
 
 
 def manoeuvre_start_s(trajectory) -> float:
@@ -84,21 +58,29 @@ def comparison(runs: dict, mech, start_s: float = 0.0):
     first = next(iter(runs.values()))
     t = first.time.values
     ref = pose_values(first, True)
+    inner = first.attrs.get("inner_controller", "indi")
     fig, axes = plt.subplots(4, 1, figsize=(9.5, 10), sharex=True, constrained_layout=True)
     # the reference: the coordinates that move (> 1 mm or 1 mrad), translations in mm on the
-    # left, rotations in degrees on the right
+    # left, rotations in degrees on the right; at rest, the heave with a note
     twin = axes[0].twinx()
     styles = iter(("-", "--", ":", "-."))
-    for j, symbol in enumerate(("x", "y", "z", r"\phi", r"\theta", r"\psi")):
-        if np.ptp(ref[:, j]) < 1e-3:
-            continue
+    moving = [j for j in range(6) if np.ptp(ref[:, j]) >= 1e-3]
+    for j in moving or [2]:
+        symbol = ("x", "y", "z", r"\phi", r"\theta", r"\psi")[j]
         ax, scale, unit = (axes[0], 1e3, "mm") if j < 3 else (twin, np.degrees(1.0), "deg")
         ax.plot(t, scale * ref[:, j], color="k", ls=next(styles), lw=1.1,
                 label=f"reference ${symbol}_d$ ({unit})")
+    if not moving:
+        axes[0].text(0.5, 0.8, "the reference is at rest (no coordinate moves 1 mm or 1 mrad "
+                     "in this record)", transform=axes[0].transAxes, ha="center", va="top",
+                     fontsize=8, color="0.3")
     axes[0].set_ylabel("reference translation (mm)")
-    twin.set_ylabel("reference rotation (deg)")
+    if any(j >= 3 for j in moving):
+        twin.set_ylabel("reference rotation (deg)")
+    else:  # no rotation to show: no empty right axis
+        twin.set_axis_off()
     for k, (name, ds) in enumerate(runs.items()):
-        colour, label = COLOURS[k % len(COLOURS)], NAMES.get(name, name)
+        colour, label = COLOURS[k % len(COLOURS)], controller_name(name, inner)
         pose = forward_kinematics_series(ds.jack_length.values, mech)
         leg = np.abs((ds.jack_length - ds.jack_length_ref).values).max(axis=1)
         axes[1].plot(t, 1e3 * leg, color=colour, lw=0.8, label=label)
@@ -109,12 +91,16 @@ def comparison(runs: dict, mech, start_s: float = 0.0):
     axes[2].set_ylabel(r"$\|\mathbf{c} - \mathbf{c}_d\|$ (mm)")
     axes[3].set_ylabel(r"$\max |\Theta - \Theta_d|$ (mrad)")
     axes[3].set_xlabel("time $t$ (s)")
+    shade_end = min(start_s, t[-1])  # a record that ends in the lead-in: shaded to its end
     for ax in axes:
         ax.grid(alpha=0.3)
         if start_s > 0:
-            ax.axvspan(t[0], start_s, color="0.92", zorder=0)
+            ax.axvspan(t[0], shade_end, color="0.92", zorder=0)
+    axes[3].set_xlim(t[0], t[-1])
     if start_s > 0:
-        axes[0].text(0.5 * start_s, 0.95, "lead-in (§4.5)",
+        note = ("lead-in (§4.5)" if start_s <= t[-1] else
+                f"lead-in (§4.5): the manoeuvre starts at {start_s:g} s, after this record")
+        axes[0].text(0.5 * (t[0] + shade_end), 0.95, note,
                      transform=axes[0].get_xaxis_transform(), ha="center", va="top",
                      fontsize=8, color="0.4")
     lines = [*axes[0].get_legend_handles_labels()[0], *twin.get_legend_handles_labels()[0],
@@ -122,9 +108,10 @@ def comparison(runs: dict, mech, start_s: float = 0.0):
     fig.legend(lines, [line.get_label() for line in lines], loc="outside lower center",
                ncol=min(len(lines), 4), fontsize=8, frameon=False)
     scn = first.attrs
+    loop = FORCE_LOOPS.get(inner, f"{inner} force loop")
     fig.suptitle(f"{scn.get('machine', '')}, {scn.get('trajectory', '')}: "
-                 f"{' against '.join(NAMES.get(n, n) for n in runs)}\n"
-                 f"{scn.get('actuator', '')} legs, {scn.get('inner_controller', '')} force loop; "
+                 f"{' against '.join(controller_name(n, inner) for n in runs)}\n"
+                 f"{scn.get('actuator', '')} legs, {loop}; "
                  "Cartesian pose by forward kinematics of the jack lengths (thesis §5.5.3)",
                  fontsize=10)
     return fig
