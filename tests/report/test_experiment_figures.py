@@ -5,6 +5,8 @@ tiny synthetic runs (no simulation)."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -109,6 +111,37 @@ def test_heave_runs_shade_the_part_before_the_metrics():
     assert ax.lines[0].get_xdata()[0] == 0.0  # profile 1 without its lead-in: all shown
     assert any(np.isclose(p.get_x() + p.get_width(), 5.0) for p in ax.patches)
     assert "z - z_d" in ax.get_ylabel() and "(mm)" in ax.get_ylabel()
+    plt.close(fig)
+
+
+def _with_start_up(ds: xr.Dataset, spike_n: float) -> xr.Dataset:
+    ds = ds.copy(deep=True)
+    ds["force"][:5] += spike_n  # the first 0.1 s: a start-up transient
+    return ds
+
+
+def test_a_start_up_transient_does_not_flatten_the_panels_it_is_not_part_of():
+    """O1's heave (no lead-in, metrics from 5 s): a start-up spike of 100 × the wave leaves
+    the axis, which spans what the metrics window shows, and the panel says so; panels of
+    comparable ranges share one axis, those that differ more than 3× keep their own."""
+    e = EXPERIMENTS["O1"]
+    e = dataclasses.replace(e, figure="force_error")
+    levels = list(e.levels)
+    runs = {levels[0]: _with_start_up(synthetic_run(0, HEAVE), 1e5),
+            levels[1]: synthetic_run(1, HEAVE)}  # amplitude ×2: comparable
+    fig = ef.time_series(e, runs)
+    window = 2.0 * 1e3 / 39750 * 100  # the larger wave's amplitude, % of A_p P_s
+    for ax in fig.axes[:2]:
+        low, high = ax.get_ylim()
+        assert high < 1.2 * window and low > -1.2 * window  # not the spike's 250 %
+    assert fig.axes[0].get_ylim() == fig.axes[1].get_ylim()
+    notes = [t.get_text() for t in fig.axes[0].texts]
+    assert any("leave the axis" in n for n in notes)
+    plt.close(fig)
+    runs[levels[1]] = synthetic_run(9, HEAVE)  # ×10 the first: each panel its own axis
+    fig = ef.time_series(e, runs)
+    assert fig.axes[0].get_ylim() != fig.axes[1].get_ylim()
+    assert fig.axes[1].get_ylim()[1] > 5 * fig.axes[0].get_ylim()[1]
     plt.close(fig)
 
 

@@ -249,15 +249,23 @@ def time_series(experiment, datasets: dict):
                              sharex=True, squeeze=False, constrained_layout=True)
     axes = axes[:, 0]
     starts, metric_starts, label = set(), set(), ""
+    ranges = {}  # panel: [whole-record min, max, metrics-window min, max]
     for level, ds in datasets.items():
         values, label = signal(ds, experiment.figure)
         start, metrics_from = windows(ds)
+        s = style[level]
+        ax = axes[panels.index(s.controller)]
         if experiment.figure not in WHOLE_RUN:  # (load_pressure: its last 0.1 s)
             values = values.sel(time=slice(start, None))
             starts.add(start)
             metric_starts.add(metrics_from)
-        s = style[level]
-        ax = axes[panels.index(s.controller)]
+            shown = values.values[np.isfinite(values.values)]
+            window = values.sel(time=slice(metrics_from, None)).values
+            window = window[np.isfinite(window)]
+            if shown.size and window.size:
+                r = ranges.setdefault(ax, [np.inf, -np.inf, np.inf, -np.inf])
+                r[:] = (min(r[0], shown.min()), max(r[1], shown.max()),
+                        min(r[2], window.min()), max(r[3], window.max()))
         if not np.isfinite(values.values).any():  # e.g. θ̂ of a controller without one
             ax.text(0.5, 0.5, f"{math_text(level)}: does not have this signal", ha="center",
                     va="center", transform=ax.transAxes, fontsize=9, color="0.35")
@@ -265,6 +273,7 @@ def time_series(experiment, datasets: dict):
             continue
         ax.plot(values.time, values.values, color=s.colour, ls=s.linestyle, lw=1.0,
                 label=math_text(level))
+    _window_limits(ranges)
     for ax, controller in zip(axes, panels, strict=True):
         if len(panels) <= 2:  # more panels than that: one label for the column (below)
             ax.set_ylabel(label)
@@ -286,6 +295,30 @@ def time_series(experiment, datasets: dict):
         fig.supylabel(label, fontsize=10)
     _suptitle(fig, title(experiment, "over time"))
     return fig
+
+
+def _window_limits(ranges: dict) -> None:
+    """The panels' y axes from what they show in the metrics window ({axis: [whole-record
+    min, max, window min, max]}): one common axis when the panels' window ranges are
+    within 3× of each other (the controllers compared on one scale), and a start-up
+    transient more than twice its panel's window range left off the axis (it would
+    flatten what the panel is for), said in the panel."""
+    spans = [r[3] - r[2] for r in ranges.values()]
+    if not spans or min(spans) <= 0.0:
+        return
+    common = max(spans) <= 3.0 * min(spans)
+    for ax, (low, high, w_low, w_high) in ranges.items():
+        if common:
+            w_low = min(r[2] for r in ranges.values())
+            w_high = max(r[3] for r in ranges.values())
+        elif high - low <= 2.0 * (w_high - w_low):
+            continue
+        margin = 0.08 * (w_high - w_low)
+        ax.set_ylim(w_low - margin, w_high + margin)
+        if low < w_low - margin or high > w_high + margin:
+            ax.text(0.005, 0.03, "earlier, larger values (the start-up) leave the axis",
+                    fontsize=7, color="0.4", transform=ax.transAxes, ha="left",
+                    va="bottom")
 
 
 # ---------------------------------------------------------------------------- summary

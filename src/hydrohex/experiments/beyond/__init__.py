@@ -30,7 +30,8 @@ def _each(level: str) -> str:
 #: share a block and so the default grouping by controller would merge them
 GROUPS = {
     "B1a": group_before(" Φ_n"), "B1b": group_before(" α"), "B1c": group_before(", mass"),
-    "B1d": group_before(", noise", ", bias"), "B2a": group_before(", Φ_n", ", line mode"),
+    "B1d": group_before(", noise", ", bias"), "B1f": group_before(" Ĝ"),
+    "B2a": group_before(", Φ_n", ", line mode"),
     "B2b": group_before(", Ĝ"), "B2c": _each, "B2d": group_before(", noise"),
     "B3F2": _each, "B3F6": group_before(" Φ_n"), "B3F7": group_before(", drop"),
     "B3O3": group_before(", mass"), "B4a": _each, "B4b": group_before(" Φ_n"),

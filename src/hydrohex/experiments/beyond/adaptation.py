@@ -11,7 +11,12 @@ experiments they answer:
   α > 0.5): converges and stays stable; the figure shows θ̂ of leg 1 over the run;
 * B1c — O3 (believed platform mass −30 … +50 %, heave): within 10 % of nominal;
 * B1d, B1e — F5's noise and bias and O5's pressure offsets and valve calibration with the
-  adaptation on, judged by F5's and O5's criteria.
+  adaptation on, judged by F5's and O5's criteria;
+* B1f — F8 (heave, the identified Φ_n, believed Ĝ_A ×0.8 … ×1.5): the thesis's own claim
+  (INDI equivalent at every level, ρ +3 %), which the plain INDI misses in our model
+  (×0.81 / ×1.48, ρ ×0.88), judged with the adaptation on by F8's criteria (B1a's target
+  carried to the experiment that states the same claim; stated after B1a, the runs made
+  once to check the experiment).
 
 Each finding states this project's target (issue 13) or the thesis's criterion it reuses;
 a target that is not met stays a miss.
@@ -209,4 +214,44 @@ B1E = Experiment(
                     "when the calibration is finished properly.”")),
     quick={"duration_s": 10.0, "metrics_start_s": 4.0}, figure="leg_error")
 
-EXPERIMENTS: tuple = (B1A, B1B, B1C, B1D, B1E)
+_G = {"0.8": 0.8, "1.0": 1.0, "1.5": 1.5}
+_F8_SOURCE = ("§4.6.2, l. 1576: “The INDI shows equivalent performance at each condition, "
+              "with an RMS of around 0.003”")
+B1F = Experiment(
+    "B1f", "F8 with online Ĝ_A adaptation: heave, believed Ĝ_A −20 … +50 %", "§4.6.2",
+    # as F8: the SRS's Φ_n identified off-line (§4.6.1, l. 1546), the scales on top of it
+    {**HEAVE, "hydraulic_belief": "identified"},
+    {**{f"INDI Ĝ ×{k}": {"inner_controller": "indi", "flow_belief_scale": v}
+        for k, v in _G.items()},
+     **{f"adaptive INDI (RLS) Ĝ ×{k}": {**_inner("rls"), "flow_belief_scale": v}
+        for k, v in _G.items()}},
+    (Finding("the plain INDI misses F8's “equivalent performance at each condition” (×0.81 "
+             "and ×1.48 in the F8 run)",
+             "plain INDI at −20 % or +50 % over 10 % off nominal (the miss answered here)",
+             lambda t: f"{_ratio('INDI Ĝ ×0.8', 'INDI Ĝ ×1.0', 'force_error_rms')(t)} and "
+                       f"{_ratio('INDI Ĝ ×1.5', 'INDI Ĝ ×1.0', 'force_error_rms')(t)}",
+             lambda t: not all(_within(t, f"INDI Ĝ ×{k}", "INDI Ĝ ×1.0", "force_error_rms")
+                               for k in ("0.8", "1.5")),
+             source=_F8_SOURCE),
+     Finding("with RLS adaptation INDI's force error at −20 % and +50 % is within 10 % of "
+             "nominal (F8's criterion)",
+             "adaptive (RLS) ×0.8 and ×1.5 within 10 % of adaptive (RLS) ×1.0",
+             lambda t: " and ".join(
+                 _ratio(f"adaptive INDI (RLS) Ĝ ×{k}", "adaptive INDI (RLS) Ĝ ×1.0",
+                        "force_error_rms")(t) for k in ("0.8", "1.5"))
+             + f" ({_values('force_error_rms', ('adaptive INDI (RLS) Ĝ ×1.0',))(t)})",
+             lambda t: all(_within(t, f"adaptive INDI (RLS) Ĝ ×{k}",
+                                   "adaptive INDI (RLS) Ĝ ×1.0", "force_error_rms")
+                           for k in ("0.8", "1.5")),
+             source=_F8_SOURCE),
+     Finding("… and ρ = max|e|/max|q̇| at +50 % within 10 % of nominal (Table 4.1's +3 %)",
+             "adaptive (RLS) ρ at ×1.5 within 10 % of ×1.0",
+             lambda t: f"{_values('rho_s', ('adaptive INDI (RLS) Ĝ ×1.0', 'adaptive INDI (RLS) Ĝ ×1.5'), '{:.5f} s')(t)} "  # noqa: E501
+                       f"({_ratio('adaptive INDI (RLS) Ĝ ×1.5', 'adaptive INDI (RLS) Ĝ ×1.0', 'rho_s')(t)})",  # noqa: E501
+             lambda t: _within(t, "adaptive INDI (RLS) Ĝ ×1.5", "adaptive INDI (RLS) Ĝ ×1.0",
+                               "rho_s"),
+             source="§4.6.2, Table 4.1, l. 1573–1574: “INDI nominal 0.0035 …; INDI 50% "
+                    "mismatch 0.0036”")),
+    quick=QUICK_HEAVE, figure="force_error")
+
+EXPERIMENTS: tuple = (B1A, B1B, B1C, B1D, B1E, B1F)
