@@ -134,6 +134,43 @@ def test_every_command_has_help_with_an_example(capsys):
         assert "example:" in capsys.readouterr().out
 
 
+def _help(command: str, capsys) -> str:
+    """``hydrohex COMMAND --help``, its lines joined (argparse wraps them)."""
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    return " ".join(capsys.readouterr().out.replace("\u00a0", " ").split())
+
+
+def test_experiment_help_names_every_key_it_accepts(capsys):
+    """The keys in --help come from the registries: the beyond-the-thesis ones too."""
+    import re
+
+    from hydrohex import experiments, listing
+
+    text = _help("experiment", capsys)
+    keys = [*experiments.EXPERIMENTS, *experiments.FAULT_EXPERIMENTS,
+            *experiments.BEYOND_EXPERIMENTS]
+    assert listing.experiment_keys() in text
+    assert "B1a … B1e" in text and "B5b" in text and "B3O3" in text and "FI" in text
+    listed = []  # the ranges expanded back: every key, in order, once
+    for part in re.split(r", | \([^)]*\);? ?", listing.experiment_keys()):
+        first, _, last = part.partition(" … ")
+        run = [first] if not last else keys[keys.index(first):keys.index(last) + 1]
+        listed += [k for k in run if k]
+    assert listed == keys
+    assert "B1a … B1e" in _help("sweep", capsys)
+
+
+def test_analyze_help_says_what_each_analysis_and_output_is(capsys):
+    from hydrohex import cli
+
+    text = _help("analyze", capsys)
+    for name, line in cli.ANALYSES.items():
+        assert f"{name}: {' '.join(line.split())}" in text
+    assert "--output DIR the folder of the figure" in text
+    assert "(default: hydrohex-output)" in text
+
+
 def test_params_show_and_check(tmp_path, capsys):
     assert main(["params", "show"]) == 0
     assert "piston_area_m2" in capsys.readouterr().out

@@ -72,6 +72,32 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
+    def format_help(self) -> str:
+        """The help, an argument's ``lazy_help`` (a function) filled in first: a text that
+        needs an import the command itself may not (the experiment registry)."""
+        for action in self._actions:
+            if callable(getattr(action, "lazy_help", None)):
+                action.help = action.lazy_help()
+        return super().format_help()
+
+
+class _Formatter(argparse.RawDescriptionHelpFormatter):
+    """The description as written; an argument's help wrapped, each of its lines (``\n``)
+    on its own (one line per choice)."""
+
+    def _split_lines(self, text: str, width: int) -> list[str]:
+        lines: list[str] = []
+        for line in text.split("\n"):
+            lines += super()._split_lines(line, width)
+        return lines
+
+
+def _experiment_keys(what: str = "the experiment's key") -> str:
+    from hydrohex import listing
+
+    keys = listing.experiment_keys().replace(" … ", "\u00a0…\u00a0")  # F1 … F9 unbroken
+    return f"{what}: {keys}; hydrohex list experiments gives their titles"
+
 
 def _log_options(p: argparse.ArgumentParser, default=lambda value: value) -> None:
     """-v / -q / --log-file, before the command or after it (``default``: SUPPRESS there,
@@ -91,7 +117,7 @@ _log_options(_COMMON, default=lambda value: argparse.SUPPRESS)
 def _sub(sub, name: str, text: str) -> argparse.ArgumentParser:
     return sub.add_parser(name, help=text, description=text, parents=[_COMMON],
                           epilog=f"example:\n  {EXAMPLES[name]}",
-                          formatter_class=argparse.RawDescriptionHelpFormatter)
+                          formatter_class=_Formatter)
 
 
 def _sweep_options(p: argparse.ArgumentParser) -> None:
@@ -163,13 +189,16 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     _strict_option(run)
 
-    exp = _sub(sub, "experiment", "run one experiment of the thesis and judge its findings")
-    exp.add_argument("key", help="M1 … M3, F1 … F9, O1 … O5, S4, S5, or FI (the fault "
-                                 "catalogue)")
+    exp = _sub(sub, "experiment", "run one experiment and judge its findings (the thesis's, "
+                                   "the fault catalogue, beyond)")
+    exp.add_argument("key", help="the experiment's key (hydrohex list experiments)"
+                     ).lazy_help = _experiment_keys
     _sweep_options(exp)
 
     sw = _sub(sub, "sweep", "run an experiment's levels × repetitions (robustness sweep)")
-    sw.add_argument("key", help="the experiment whose levels are swept")
+    sw.add_argument("key", help="the experiment whose levels are swept"
+                    ).lazy_help = functools.partial(_experiment_keys,
+                                                    "the experiment whose levels are swept")
     sw.add_argument("--repetitions", type=int, default=None, metavar="N",
                     help="runs per level, each with its own noise seed")
     _sweep_options(sw)
@@ -197,27 +226,38 @@ def _build_parser() -> argparse.ArgumentParser:
                               "SISO INDI, one leg's inner loop with the pressure sensed in "
                               "the chamber or at the valve) and the spool-to-load-pressure "
                               "frequency response")
-    an.add_argument("what", choices=("eigenvalues", "map", "indi", "bode", "loop"))
-    an.add_argument("--inner", default="indi",
+    an.add_argument("what", choices=ANALYSES,
+                    help="the analysis:\n" + "\n".join(f"{name}: {text}" for name, text
+                                                         in ANALYSES.items()))
+    an.add_argument("--inner", default=None,
                     choices=("indi", "cdp", "indi_notch", "cdp_notch"),
-                    help="loop: the inner controller (Chapter 4's settings; *_notch: with "
-                         "the synchronised notch at the lines' mode)")
+                    help="loop: the inner controller (default indi; Chapter 4's settings; "
+                         "*_notch: with the synchronised notch at the lines' mode)")
     an.add_argument("--no-filter", action="store_true",
                     help="loop: INDI without its pressure filter H_t (as M3)")
-    an.add_argument("--opening", type=float, default=0.0, metavar="XI",
+    an.add_argument("--opening", type=float, default=None, metavar="XI",
                     help="loop: the main spools' opening to linearise at, a fraction of "
                          "the stroke in [-1, 1] (default 0, null; at zero load about the "
                          "jack velocity in m/s)")
-    an.add_argument("--line", default="both",
+    an.add_argument("--line", default=None,
                     help="bode: transmission lines none | modal, or both overlaid (default; "
                          "bode.png, else bode_lines_LINE.png)")
-    an.add_argument("--mass-scale", type=float, default=1.0, help="believed mass ×")
-    an.add_argument("--cog-offset-x", type=float, default=0.0, metavar="M",
-                    help="believed centre of gravity moved along body x (m)")
-    an.add_argument("--poses", type=int, default=200, help="poses of the workspace map")
-    an.add_argument("--alpha", type=float, default=1.0, help="α = Ĝ/G of the SISO loop")
-    an.add_argument("--output", type=_folder, default=Path("hydrohex-output"), metavar="DIR")
+    an.add_argument("--mass-scale", type=float, default=None,
+                    help="eigenvalues, map: believed mass × (default 1)")
+    an.add_argument("--cog-offset-x", type=float, default=None, metavar="M",
+                    help="eigenvalues, map: believed centre of gravity moved along body x "
+                         "(m; default 0)")
+    an.add_argument("--poses", type=int, default=None,
+                    help="map: poses of the workspace map (default 200)")
+    an.add_argument("--alpha", type=float, default=None,
+                    help="indi: α = Ĝ/G of the SISO loop (default 1)")
+    an.add_argument("--output", type=_folder, default=Path("hydrohex-output"), metavar="DIR",
+                    help="the folder of the figure (and map's CSV) (default: "
+                         "hydrohex-output)")
     _parameter_options(an)
+    for action in an._actions:  # --params, --set: not for indi
+        if action.dest in ("params", "overrides"):
+            action.help = "eigenvalues, map, bode, loop: " + action.help
 
     _animate_parser(sub)
 
@@ -752,6 +792,47 @@ def _acceptance(args: argparse.Namespace) -> int:
 
 MAX_POSES = 100_000  # the workspace map's poses (a bound on its run time)
 
+#: The analyses of ``hydrohex analyze``, each with its line of --help.
+ANALYSES = {
+    "eigenvalues": "eigenvalues of Ĝ G⁻¹ at neutral against the believed mass and centre "
+                   "of gravity (eigenvalues.png)",
+    "map": "the smallest eigenvalue over random workspace poses (eigenvalue_map.csv, .png)",
+    "indi": "SISO INDI's stability and margins against α = Ĝ/G (indi_stability.png)",
+    "bode": "spool to load pressure frequency response of leg 1 (bode.png)",
+    "loop": "one leg's sampled inner loop, P_L sensed in the chamber and at the valve "
+            "(inner_loop_*.png)",
+}
+_MACHINE = ("eigenvalues", "map", "bode", "loop")
+#: analyze's options (dest: flag, the analyses it applies to, its default; None: given or
+#: not is all that matters); a given option its analysis does not read is an error.
+ANALYZE_OPTIONS = {
+    "inner": ("--inner", ("loop",), "indi"),
+    "no_filter": ("--no-filter", ("loop",), False),
+    "opening": ("--opening", ("loop",), 0.0),
+    "line": ("--line", ("bode",), "both"),
+    "mass_scale": ("--mass-scale", ("eigenvalues", "map"), 1.0),
+    "cog_offset_x": ("--cog-offset-x", ("eigenvalues", "map"), 0.0),
+    "poses": ("--poses", ("map",), 200),
+    "alpha": ("--alpha", ("indi",), 1.0),
+    "params": ("--params", _MACHINE, None),
+    "overrides": ("--set", _MACHINE, []),
+}
+
+
+def _analysis_options(args: argparse.Namespace) -> None:
+    """Refuse the options given that ``args.what`` does not read; the others' defaults in."""
+    wrong = []
+    for dest, (flag, analyses, default) in ANALYZE_OPTIONS.items():
+        value = getattr(args, dest)
+        given = not (value is None or value is False or value == [])
+        if given and args.what not in analyses:
+            wrong.append(f"{flag}: only for analyze {', '.join(analyses)}")
+        if not given and default is not None:
+            setattr(args, dest, default)
+    if wrong:
+        raise ValueError(f"{'; '.join(wrong)} (not {args.what})")
+
+
 def _analyze(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -760,6 +841,7 @@ def _analyze(args: argparse.Namespace) -> int:
     from hydrohex.parameters import pack_mechanics
     from hydrohex.parameters.plausibility import check_setting
 
+    _analysis_options(args)
     check_setting("--mass-scale", "mass_scale", args.mass_scale)
     check_setting("--cog-offset-x", "cog_belief_offset_x_m", args.cog_offset_x)
     if not 1 <= args.poses <= MAX_POSES:

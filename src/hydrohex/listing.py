@@ -8,6 +8,7 @@ with their options (``hydrohex list``).
 from __future__ import annotations
 
 import inspect
+import re
 import textwrap
 
 WIDTH = 80
@@ -22,6 +23,41 @@ def experiments() -> list[tuple[str, str, str]]:
     return [(e.key, e.title, e.section) for e in (*EXPERIMENTS.values(),
                                                    *FAULT_EXPERIMENTS.values(),
                                                    *BEYOND_EXPERIMENTS.values())]
+
+
+def _stem(key: str) -> tuple[str, int] | None:
+    """``("F", 6)`` of ``F6``, ``("B1", ord("a"))`` of ``B1a``; None for a key in no
+    series (``FI``, ``B3F2``)."""
+    match = re.fullmatch(r"([A-Za-z]+)(\d+)", key)
+    if match:
+        return match[1], int(match[2])
+    match = re.fullmatch(r"([A-Za-z]+\d+)([a-z])", key)
+    return (match[1], ord(match[2])) if match else None
+
+
+def key_ranges(keys) -> str:
+    """Keys in their order, each series of three or more written first … last:
+    ``M1 … M3, F1 … F9, S4``; ``B1a … B1e, B3F2``."""
+    runs: list[list[str]] = []
+    for key in keys:
+        stem, last = _stem(key), runs[-1][-1] if runs else None
+        before = _stem(last) if last is not None else None
+        if stem and before and stem[0] == before[0] and stem[1] == before[1] + 1:
+            runs[-1].append(key)
+        else:
+            runs.append([key])
+    return ", ".join(f"{run[0]} … {run[-1]}" if len(run) > 2 else ", ".join(run)
+                     for run in runs)
+
+
+def experiment_keys() -> str:
+    """Every experiment key, by registry, for help texts (from the registries, so that
+    a new experiment is named without editing the help)."""
+    from hydrohex.experiments import BEYOND_EXPERIMENTS, EXPERIMENTS, FAULT_EXPERIMENTS
+
+    return "; ".join(f"{key_ranges(registry)} ({what})" for registry, what in (
+        (EXPERIMENTS, "the thesis"), (FAULT_EXPERIMENTS, "the fault catalogue"),
+        (BEYOND_EXPERIMENTS, "beyond the thesis")) if registry)
 
 
 def blocks() -> dict[str, list[tuple[str, str]]]:

@@ -70,6 +70,18 @@ CASES = [
     (["analyze", "bode", "--output", "a_file"], ("--output a_file: a_file exists and is not "
                                                  "a folder",)),
     (["analyze", "map", "--output", "a_file/x"], ("--output a_file/x: a_file exists",)),
+    # analyze: an option the analysis does not read
+    (["analyze", "eigenvalues", "--opening", "0.5"],
+     ("--opening: only for analyze loop (not eigenvalues)",)),
+    (["analyze", "eigenvalues", "--opening", "0"], ("--opening: only for analyze loop",)),
+    (["analyze", "loop", "--mass-scale", "5", "--alpha", "3", "--poses", "7"],
+     ("--mass-scale: only for analyze eigenvalues, map;", "--poses: only for analyze map;",
+      "--alpha: only for analyze indi (not loop)")),
+    (["analyze", "bode", "--no-filter"], ("--no-filter: only for analyze loop (not bode)",)),
+    (["analyze", "map", "--line", "none"], ("--line: only for analyze bode (not map)",)),
+    (["analyze", "indi", "--set", "platform.mass_kg=4000"],
+     ("--set: only for analyze eigenvalues, map, bode, loop (not indi)",)),
+    (["analyze", "indi", "--params", "srs"], ("--params: only for analyze eigenvalues",)),
     # sweeps, experiments, reproduce
     (["experiment", "X9"], ("experiment 'X9': unknown; valid: M1",)),
     (["experiment", "f6"], ("experiment 'f6': unknown",)),
