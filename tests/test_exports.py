@@ -126,7 +126,17 @@ def test_run_writes_the_chosen_formats_and_export_converts(tmp_path, capsys):
 @pytest.mark.parametrize(("argv", "names"), [
     (["export", "{out}/run.nc", "--format", "xlsx"], ("--format 'xlsx'", "nc, mat, csv")),
     (["export", "{out}/missing.nc", "--format", "csv"], ("missing.nc: no such result",)),
-    (["export", "{out}/notes.nc", "--format", "csv"], ("notes.nc: not a readable NetCDF",)),
+    (["export", "{out}/notes.nc", "--format", "csv"],
+     ("notes.nc: not a result file written by hydrohex (not NetCDF; give a run's .nc",)),
+    (["export", "{out}/metrics.csv", "--format", "mat"],
+     ("metrics.csv: not a result file written by hydrohex (not NetCDF;",)),
+    (["animate", "{out}/metrics.csv", "--no-progress"],
+     ("metrics.csv: not a result file written by hydrohex (not NetCDF;",)),
+    (["export", "{out}/run.nc", "--format", "csv", "--output", "{out}/x.mat"],
+     ("--output", "x.mat: the suffix .mat contradicts --format csv",)),
+    (["export", "{out}/run.nc", "--output", "{out}/x.xlsx"],
+     ("x.xlsx: no --format, and the suffix .xlsx names no format",)),
+    (["export", "{out}/run.nc"], ("give --format (nc, mat, csv, parquet), or --output",)),
     (["export", "{out}/run.nc", "--format", "csv,mat", "--output", "{out}/x"],
      ("--output", "one file, but 2 formats")),
     (["export", "{out}/run.nc", "--format", "nc"], ("is the result itself",)),
@@ -135,6 +145,20 @@ def test_run_writes_the_chosen_formats_and_export_converts(tmp_path, capsys):
 def test_bad_exports_are_one_line_errors(argv, names, tmp_path, capsys, run):
     run.to_netcdf(tmp_path / "run.nc")
     (tmp_path / "notes.nc").write_text("not netcdf")
+    (tmp_path / "metrics.csv").write_text(",indi\nleg_error_max_m,0.001\n")
     code, err = cli([a.format(out=tmp_path) for a in argv], capsys)
     assert_one_line_error(code, err, *names)
+    assert "engine" not in err and "http" not in err  # not xarray's backend advice
     assert not (tmp_path / "run.mat").exists() and not (tmp_path / "r").exists()
+    assert not (tmp_path / "x.mat").exists() and not list(tmp_path.glob("*.gif"))
+
+
+def test_export_takes_the_format_from_the_suffix_of_output(tmp_path, capsys, run):
+    run.to_netcdf(tmp_path / "run.nc")
+    assert main(["export", str(tmp_path / "run.nc"), "--output", str(tmp_path / "m.mat")]) == 0
+    assert f"wrote {tmp_path / 'm.mat'}" in capsys.readouterr().out
+    assert "time" in scipy.io.loadmat(tmp_path / "m.mat")
+    # a suffix that names no format is the user's name, when --format says the format
+    assert main(["export", str(tmp_path / "run.nc"), "--format", "csv", "--output",
+                 str(tmp_path / "table.txt")]) == 0
+    assert (tmp_path / "table.txt").read_text().startswith("time [s]")

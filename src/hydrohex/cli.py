@@ -56,7 +56,9 @@ EXAMPLES = {
                "  hydrohex analyze bode --line none",
     "params": "hydrohex params show\n  hydrohex params check my_machine.toml\n"
               "  hydrohex params export srs --set platform.mass_kg=4200.0 --output heavy.toml",
-    "export": "hydrohex export hydrohex-output/profile2_roll_pitch/run.nc --format mat,csv",
+    "export": "hydrohex export hydrohex-output/profile2_roll_pitch/run.nc --format mat,csv\n"
+              "  hydrohex export run.nc --output for_matlab.mat   # the format from the "
+              "suffix",
     "animate": "hydrohex animate hydrohex-output/profile1/run.nc   # run.gif and "
                "run_workspace.png beside it\n"
                "  hydrohex animate run.nc --start 15 --end 25 --speed 0.5 --output heave.gif\n"
@@ -271,11 +273,14 @@ def _build_parser() -> argparse.ArgumentParser:
     ex = _sub(sub, "export", "write a result (.nc) as .mat (MATLAB), time-series .csv, "
                              ".parquet or compressed .nc")
     ex.add_argument("result", type=Path, help="a run's NetCDF file (run.nc, runs/*.nc)")
-    ex.add_argument("--format", dest="formats", action="append", required=True,
-                    metavar="nc,mat,csv,parquet", help="comma-separated or repeated")
+    ex.add_argument("--format", dest="formats", action="append", default=None,
+                    metavar="nc,mat,csv,parquet",
+                    help="comma-separated or repeated (default: the one --output's suffix "
+                         "names)")
     ex.add_argument("--output", type=Path, default=None, metavar="FILE",
-                    help="the file to write (one format only; default: beside RESULT, "
-                         "with the format's suffix)")
+                    help="the file to write (one format only; its suffix, if it names a "
+                         "format, must be that of --format; default: beside RESULT, with "
+                         "the format's suffix)")
 
     ls = _sub(sub, "list", "list the experiments, the blocks or the trajectory profiles")
     ls.add_argument("what", nargs="?", choices=("experiments", "blocks", "profiles"),
@@ -993,8 +998,11 @@ def _animate(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
+    from hydrohex.exports import check_netcdf
     from hydrohex.report.animate import plan_view
 
+    if args.result.is_file():  # a CSV, say: one line, not xarray's backend advice
+        check_netcdf(args.result)
     progress = []  # the bar, once the number of frames is known
     plan = plan_view(args.result, args.output, fps=args.fps, speed=args.speed,
                      start_s=args.start, end_s=args.end, params=args.params,

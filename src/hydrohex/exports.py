@@ -160,26 +160,79 @@ def export(ds, path: str | Path, fmt: str | None = None) -> Path:
     return WRITERS[fmt](ds, path)
 
 
-def convert(result: str | Path, formats, output: str | Path | None = None) -> list[Path]:
-    """``hydrohex export``: a result file (a run's ``.nc``) written in ``formats``, each
-    beside it with the format's suffix (or to ``output``, for one format); the files
-    written. Every bad input is one ``ValueError`` naming it."""
-    from hydrohex.output_folders import atomic_write
+#: The first bytes of a NetCDF file: classic (CDF-1, -2, -5) or NetCDF-4 (HDF5).
+NETCDF_SIGNATURES = (b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89HDF\r\n\x1a\n")
 
-    result = Path(result)
+
+def check_netcdf(path: str | Path) -> Path:
+    """``path``, refused in one line when it is not a NetCDF file (a run's ``.nc``): by its
+    first bytes, before xarray tries every backend and answers with its installation
+    advice."""
+    path = Path(path)
+    with open(path, "rb") as f:
+        head = f.read(8)
+    if not head.startswith(NETCDF_SIGNATURES):
+        raise ValueError(f"{path}: not a result file written by hydrohex (not NetCDF"
+                         f"{', empty' if not head else ''}; give a run's .nc, e.g. run.nc)")
+    return path
+
+
+def _one_reason(exc: BaseException) -> str:
+    """An exception's text without xarray's backend advice (``Consider explicitly …``)."""
+    text = " ".join(str(exc).split())
+    return text.split(" Consider explicitly selecting")[0].rstrip(". ")
+
+
+def load_result(path: str | Path):
+    """A run's NetCDF result, loaded; a file that is not one is a one-line ``ValueError``
+    naming it."""
+    import xarray as xr
+
+    path = check_netcdf(path)
+    try:
+        return xr.load_dataset(path)
+    except Exception as exc:  # truncated, not hydrohex's, …: one line naming the file
+        raise ValueError(f"{path}: not a readable NetCDF result ({type(exc).__name__}: "
+                         f"{_one_reason(exc)})") from None
+
+
+def output_formats(formats, output: str | Path | None) -> list[str]:
+    """The formats of ``hydrohex export``: ``--format``'s, or, without it, the one the
+    suffix of ``--output`` names; a suffix naming another format than ``--format`` is
+    refused (a CSV in ``x.mat``)."""
+    suffix = Path(output).suffix.lower().lstrip(".") if output is not None else ""
+    if formats is None or formats == []:
+        if output is None:
+            raise ValueError("give --format (nc, mat, csv, parquet), or --output FILE with "
+                             "one of their suffixes")
+        if suffix not in FORMATS:
+            raise ValueError(f"--output {output}: no --format, and the suffix "
+                             f"{'.' + suffix if suffix else '(none)'} names no format; "
+                             f"give --format or a suffix: {', '.join(FORMATS)}")
+        return [suffix]
     formats = check_formats(formats)
     if output is not None and len(formats) > 1:
         raise ValueError(f"--output {output}: one file, but {len(formats)} formats; leave "
                          "--output out to write each beside the result")
+    if output is not None and suffix in FORMATS and suffix != formats[0]:
+        raise ValueError(f"--output {output}: the suffix .{suffix} contradicts --format "
+                         f"{formats[0]}; name the file .{formats[0]}, or leave --format out "
+                         "to write what the suffix says")
+    return formats
+
+
+def convert(result: str | Path, formats, output: str | Path | None = None) -> list[Path]:
+    """``hydrohex export``: a result file (a run's ``.nc``) written in ``formats``, each
+    beside it with the format's suffix (or to ``output``, for one format; without
+    ``formats``, the one its suffix names); the files written. Every bad input is one
+    ``ValueError`` naming it."""
+    from hydrohex.output_folders import atomic_write
+
+    result = Path(result)
+    formats = output_formats(formats, output)
     if not result.is_file():
         raise ValueError(f"{result}: no such result file (a run's .nc)")
-    import xarray as xr
-
-    try:
-        ds = xr.load_dataset(result)
-    except Exception as exc:  # not NetCDF, truncated, …: one line naming the file
-        raise ValueError(f"{result}: not a readable NetCDF result ({type(exc).__name__}: "
-                         f"{exc})") from None
+    ds = load_result(result)
     written = []
     for fmt in formats:
         path = Path(output) if output is not None else result.with_suffix(f".{fmt}")
