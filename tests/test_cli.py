@@ -35,6 +35,25 @@ def test_run_writes_dataset_figure_and_metrics(tmp_path, capsys):
         xr.testing.assert_identical(ds, simulate(scn))
 
 
+def test_run_names_every_file_it_wrote_as_its_manifest_does(tmp_path, capsys):
+    """The comparison's run_feedforward_pd.nc too (force-source legs: a quick run)."""
+    import json
+
+    from hydrohex.output_folders import MANIFEST
+
+    out = tmp_path / "out"
+    assert main(["run", "--profile", "profile1", "--duration", "0.2", "--actuator",
+                 "force_source", "--format", "nc,csv", "--output", str(out),
+                 "--no-progress"]) == 0
+    printed = " ".join(capsys.readouterr().out.split())
+    names = json.loads((out / MANIFEST).read_text())["run"]
+    assert "run_feedforward_pd.nc" in names and "run_feedforward_pd.csv" in names
+    assert f"wrote {len(names)} files in {out}: " in printed
+    listed = printed.split(f"wrote {len(names)} files in {out}: ")[1].split(", ")
+    assert sorted(listed) == sorted(names)
+    assert sorted(p.name for p in out.iterdir() if p.name != MANIFEST) == sorted(names)
+
+
 def test_a_failed_comparison_process_is_reported_in_the_parent(monkeypatch):
     """The comparison's process sends its error back (the child is forked: it runs the
     patched function), and a child that dies without a result is named, not waited for."""

@@ -559,9 +559,8 @@ def _run(args: argparse.Namespace) -> int:
         {n: results[n][1] for n in outers}).to_csv(path)
     publish(out, "run", files, legacy=(*(f"run*.{f}" for f in exports.FORMATS),
                                        "tracking_errors.png", "metrics.csv"))
-    console.print(f"wrote {', '.join(str(out / f'run.{f}') for f in formats)}, "
-                  f"{out / 'tracking_errors.png'} and {out / 'metrics.csv'} (output folder: "
-                  f"{out})")
+    console.print(f"wrote {len(files)} files in {out}: {', '.join(files)}", highlight=False,
+                  soft_wrap=True)  # every file of the run's manifest entry
     return _strict(args, warned)
 
 
