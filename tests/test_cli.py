@@ -130,6 +130,8 @@ def _scenario(tmp_path, text):
     ('profile = "profile1"\nprofile_kwargs = {amplitude_m = 2.0}',
      ("trajectory refused", "jack length")),
     ("this is not toml", ("not valid TOML",)),
+    ('compare_with = "indy"', ("scenario.toml: compare_with = 'indy': unknown (did you mean "
+                               "'indi'?); valid: adaptive",)),
 ])
 def test_bad_scenario_files_give_one_line_naming_the_key(tmp_path, capsys, text, names):
     assert main(_scenario(tmp_path, text)) == 2

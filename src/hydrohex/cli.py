@@ -30,6 +30,13 @@ FLAGSHIP = {"profile": "profile2_roll_pitch", "actuator": "hydraulic",
             "mass_belief_scale": 3970 / 4000, "preset": "chapter5"}
 
 
+#: The options of ``hydrohex run`` naming a block (the flag its errors name: --inner for
+#: --inner-controller, as the examples write it).
+BLOCK_FLAGS = {"actuator": "--actuator", "valve": "--valve", "line": "--line",
+               "inner_controller": "--inner", "outer_controller": "--outer",
+               "supervisor": "--supervisor", "compare_with": "--compare-with"}
+
+
 def _folder(text: str) -> Path:
     """An ``--output`` folder: not empty (``''`` would be the current folder)."""
     if not text.strip():
@@ -172,15 +179,17 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--duration", type=float, default=None, metavar="S",
                      help="simulated time in s (default: the profile's own duration)")
     _parameter_options(run)
-    for kind, short in (("actuator", None), ("valve", None), ("line", None),
-                        ("inner_controller", "--inner"), ("outer_controller", "--outer"),
-                        ("supervisor", None)):
-        flags = [f"--{kind.replace('_', '-')}"] + ([short] if short else [])
+    for kind, short in BLOCK_FLAGS.items():
+        if kind == "compare_with":
+            continue
+        long = f"--{kind.replace('_', '-')}"
+        flags = [long] + ([short] if short != long else [])
         run.add_argument(*flags, dest=kind, default=None, metavar="NAME",
-                         help=f"{' | '.join(blocks.names(kind))}, or a user's block "
-                              "'file.py:NAME' / 'module:NAME'")
+                         help=f"{' | '.join(blocks.names(kind))}, or "
+                              f"{blocks.registry.USER_BLOCK}")
     run.add_argument("--compare-with", default=None, metavar="NAME",
-                     help="a second outer controller run beside, or 'none'")
+                     help="a second outer controller run beside (an --outer NAME), or "
+                          "'none'")
     run.add_argument("--seed", type=int, default=None, help="seed of the sensor noise")
     run.add_argument("--output", type=_folder, default=None, metavar="DIR",
                      help="output folder (default: hydrohex-output/<profile>)")
@@ -373,6 +382,14 @@ def _settings(args: argparse.Namespace) -> dict:
             "none", settings.get("outer_controller", "feedforward_pd")):
         settings.pop("compare_with")  # nothing to compare with (or itself: run it once)
     settings = check_settings(settings, where)
+    for kind, flag in BLOCK_FLAGS.items():  # a bad name blames the option that gave it
+        value = getattr(args, kind)
+        if value is not None and settings.get(kind) == value:
+            blocks.resolve(kind if kind != "compare_with" else "outer_controller", value,
+                           where=f"{flag} {value!r}")
+    if settings.get("compare_with") and args.compare_with is None:  # the scenario file's
+        blocks.resolve("outer_controller", settings["compare_with"],
+                       where=f"{where}: compare_with = {settings['compare_with']!r}")
     if settings.get("kind", "engine") != "engine" or "alpha" in settings:
         key = "alpha" if "alpha" in settings else "kind"
         raise ValueError(f"{where}: {key} = {settings[key]!r}: the single-actuator rig's; "

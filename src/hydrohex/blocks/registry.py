@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from hydrohex.core import stable_identity
+from hydrohex.hints import closest
 
 
 class BlockError(ValueError):
@@ -284,11 +285,11 @@ def names(kind: str) -> list[str]:
     return REGISTRIES[kind].names()
 
 
-def _import_file(kind: str, ref: str, path: Path):
+def _import_file(kind: str, ref: str, path: Path, label: str):
     """Import a user's block file once (its folder is put on sys.path for its own imports)."""
     path = path.resolve()
     if not path.is_file():
-        raise BlockError(f"{kind} = {ref!r}: no file {path}")
+        raise BlockError(f"{label}: no file {path}")
     name = f"hydrohex_user_{path.stem}_{hashlib.sha1(str(path).encode()).hexdigest()[:8]}"
     if name in sys.modules:
         return sys.modules[name]
@@ -299,44 +300,50 @@ def _import_file(kind: str, ref: str, path: Path):
         spec.loader.exec_module(module)
     except Exception as exc:
         del sys.modules[name]
-        raise BlockError(f"{kind} = {ref!r}: importing {path.name} failed: "
+        raise BlockError(f"{label}: importing {path.name} failed: "
                          f"{type(exc).__name__}: {exc}") from None
     return module
 
 
-def _load(kind: str, ref: str, base: Path | None = None):
+def _load(kind: str, ref: str, base: Path | None, label: str):
     module_name, _, attr = ref.rpartition(":")
     if module_name.endswith(".py"):
         path = Path(module_name)
         module = _import_file(kind, ref, path if path.is_absolute() or base is None
-                              else base / path)
+                              else base / path, label)
     else:
         try:
             module = importlib.import_module(module_name)
         except ImportError as exc:
-            raise BlockError(f"{kind} = {ref!r}: cannot import module {module_name!r} "
+            raise BlockError(f"{label}: cannot import module {module_name!r} "
                              f"({exc})") from None
     if not hasattr(module, attr):
-        raise BlockError(f"{kind} = {ref!r}: module {module_name!r} has no {attr!r}")
+        raise BlockError(f"{label}: module {module_name!r} has no {attr!r}")
     return getattr(module, attr)
 
 
-def resolve(kind: str, value, base: Path | None = None):
+#: How a user's block is named (help texts and errors say it the same way).
+USER_BLOCK = "a user's block 'file.py:NAME' / 'module:NAME'"
+
+
+def resolve(kind: str, value, base: Path | None = None, where: str | None = None):
     """The spec of block ``kind`` named by ``value``: a registered name, ``"module:attr"``,
     ``"path/to/file.py:attr"`` (relative to ``base``, default the working folder) or a
-    spec object."""
+    spec object. An error names ``where`` (default ``kind = 'value'``; the command line
+    gives its option, ``--compare-with 'indy'``)."""
     registry = REGISTRIES[kind]
+    label = where or f"{kind} = {value!r}"
     spec = value
     if isinstance(value, str):
         if ":" in value:
-            spec = _load(kind, value, base)
+            spec = _load(kind, value, base, label)
         elif value in registry.entries:
             return registry.entries[value]
         else:
-            raise BlockError(f"{kind} = {value!r}: unknown; valid: "
-                             f"{', '.join(registry.names())} (or 'module:attribute')")
+            raise BlockError(f"{label}: unknown{closest(value, registry.names())}; valid: "
+                             f"{', '.join(registry.names())}, or {USER_BLOCK}")
     if not isinstance(spec, SPEC_TYPES[kind]):
-        raise BlockError(f"{kind} = {value!r}: not a {SPEC_TYPES[kind].__name__} spec")
+        raise BlockError(f"{label}: not a {SPEC_TYPES[kind].__name__} spec")
     return spec
 
 

@@ -32,7 +32,6 @@ refused in one line naming it (:func:`check_overrides`).
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 import tomllib
 import types
@@ -43,6 +42,7 @@ from typing import Any
 
 import numpy as np
 
+from hydrohex.hints import closest
 from hydrohex.parameters import plausibility as plausible
 from hydrohex.parameters.hydraulics import Actuator, MainSpool, Oil, SingleRod, Supply
 from hydrohex.parameters.lines import TransmissionLine
@@ -83,9 +83,7 @@ BUILTIN_SETS = ("srs", "single_rod")
 CHECKS = ("plausibility",)
 
 
-def _closest(name: str, valid: typing.Iterable[str]) -> str:
-    match = difflib.get_close_matches(name, list(valid), n=1, cutoff=0.5)
-    return f" (did you mean '{match[0]}'?)" if match else ""
+_closest = closest  # ' (did you mean …?)'
 
 
 def _is_optional(tp: Any) -> bool:
