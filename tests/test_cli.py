@@ -202,6 +202,23 @@ def test_params_show_and_check(tmp_path, capsys):
     assert main(["params", "check", str(bad)]) == 2
 
 
+def test_params_check_names_a_changed_srs_as_run_does(tmp_path, capsys):
+    """A partial file (base = "srs" and one changed key) is 'SRS (modified)' for params
+    check, as the dataset and hydrohex run's first line call it."""
+    from hydrohex.parameters import load_parameters
+    from hydrohex.parameters.export import label
+
+    partial = tmp_path / "heavy.toml"
+    partial.write_text('base = "srs"\n[platform]\nmass_kg = 4200.0\n')
+    assert label(load_parameters(partial)) == "SRS (modified)"
+    assert main(["params", "check", str(partial)]) == 0
+    assert "valid parameter set 'SRS (modified)'" in capsys.readouterr().out
+    assert main(["params", "check", "srs", "--set", "platform.mass_kg=4200.0"]) == 0
+    assert "'SRS (modified)'" in capsys.readouterr().out
+    assert main(["params", "check", "srs"]) == 0
+    assert "valid parameter set 'SRS'" in capsys.readouterr().out
+
+
 def test_analyze_commands(tmp_path, capsys):
     out = ["--output", str(tmp_path)]
     assert main(["analyze", "eigenvalues", "--cog-offset-x", "1.0", *out]) == 0

@@ -636,6 +636,9 @@ def _executor(args):
         client = Client(args.scheduler, timeout=10)
     except OSError as exc:
         raise ValueError(f"--scheduler {args.scheduler}: cannot connect ({exc})") from None
+    except (ValueError, TypeError) as exc:  # distributed's address parsing: name the option
+        raise ValueError(f"--scheduler {args.scheduler}: not an address tcp://HOST:PORT "
+                         f"({_one_line(exc)})") from None
     return client.get_executor(), client
 
 
@@ -1048,13 +1051,16 @@ def _params(args: argparse.Namespace) -> int:
                          "text)")
     if args.output is not None and args.output.is_dir():
         raise ValueError(f"--output {args.output}: is a folder; give the file to write")
+    from hydrohex.parameters.export import label
+
     machine = _machine(args, args.source)
+    name = label(machine)  # as hydrohex run calls it: 'SRS (modified)' for a changed SRS
     if args.action == "check":
-        print(f"{args.source}: valid parameter set {machine.name!r}")
+        print(f"{args.source}: valid parameter set {name!r}")
         return 0
     from hydrohex import __version__
 
-    text = to_toml(machine, f"Parameter set {machine.name!r}: {args.source}"
+    text = to_toml(machine, f"Parameter set {name!r}: {args.source}"
                    + "".join(f" --set {o}" for o in args.overrides) + f" (hydrohex "
                    f"{__version__}).\nLoad it with --params FILE or "
                    "hydrohex.parameters.load_parameters(FILE).")
@@ -1062,7 +1068,7 @@ def _params(args: argparse.Namespace) -> int:
         print(text, end="")
         return 0
     atomic_write(args.output, lambda p: p.write_text(text, encoding="utf-8"))
-    print(f"wrote {args.output} (parameter set {machine.name!r})")
+    print(f"wrote {args.output} (parameter set {name!r})")
     return 0
 
 

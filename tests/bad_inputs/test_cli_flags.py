@@ -58,6 +58,9 @@ CASES = [
     ([*RUN, "--scenario", "missing.toml"], ("--scenario missing.toml: no such file",)),
     ([*RUN, "--scenario", "."], (".: is a folder, not a scenario file",)),
     ([*RUN, "--output", "a_file"], ("--output a_file: exists and is not a folder",)),
+    ([*RUN, "--set", "sensors.jack_velocity_source=bogus"],
+     ("jack_velocity_source = 'bogus': must be one of 'true', 'estimated'",)),
+    ([*RUN, "--set", "sensors.pressure_sensor_location=pipe"], ("must be one of 'valve', ",)),
     # analyze: plausible beliefs, counts, α
     (["analyze", "eigenvalues", "--mass-scale", "1e9"],
      ("--mass-scale 1000000000.0: outside the plausible range 0.1 … 10",)),
@@ -97,6 +100,7 @@ CASES = [
     (["sweep", "F1", "--workers", "-1"], ("--workers -1: must be at least 1",)),
     (["sweep", "F1", "--repetitions", "0"], ("--repetitions 0: must be at least 1",)),
     (["sweep", "F1", "--repetitions", "-2"], ("--repetitions -2: must be at least 1",)),
+    (["sweep", "F1", "--scheduler", "foo"], ("--scheduler foo: ",)),
     (["sweep", "F1", "--output", "a_file"], ("--output a_file: a_file exists and is not a "
                                              "folder",)),
     (["sweep", "F1", "--output", "a_file/below"], ("--output a_file/below: a_file exists",)),

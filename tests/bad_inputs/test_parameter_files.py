@@ -99,7 +99,7 @@ def test_nan_is_refused_for_every_number(section, key):
     ("line", "n_modes", "1.5", "must be an integer"),
     ("line", "steady_state_correction", '"yes"', "must be true or false"),
     ("sensors", "pressure_sensor_location", "3", "must be a string"),
-    ("sensors", "pressure_sensor_location", '"cylinder"', "must be one of valve, chamber"),
+    ("sensors", "pressure_sensor_location", '"cylinder"', "must be one of 'valve', 'chamber'"),
     ("platform", "cog_m", "[0.05, [0.0], -0.6]", "must be an array of 3 numbers"),
     ("platform", "cog_m", "[0.05, 0.0]", "has 2 entries, must be an array of 3 numbers"),
     ("platform", "cog_m", "[0.05, 0.0, 0.0, 1.0]", "has 4 entries"),

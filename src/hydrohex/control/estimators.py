@@ -66,6 +66,7 @@ import numpy as np
 from numba import njit
 
 from hydrohex.control import filters, force, motion
+from hydrohex.hints import choices
 
 DERIVATIVES = ("filtered_difference", "kalman", "savitzky_golay", "sliding_mode")
 MOTION_DERIVATIVES = ("filtered_difference", "savitzky_golay")
@@ -88,7 +89,7 @@ def savitzky_golay_weights(window: int, order: int, derivative: int, point: str,
     With t_j = −j T and the Vandermonde matrix V_jm = t_j^m, the fit is a = V⁺ x, and the
     derivative at t* is Σ_m a_m m!/(m−d)! t*^(m−d): c = V⁺ᵀ w."""
     if point not in POINTS:
-        raise ValueError(f"point = {point!r}: must be one of {', '.join(POINTS)}")
+        raise ValueError(f"point = {point!r}: must be one of {choices(POINTS)}")
     t = -np.arange(window) * period_s
     t_star = 0.0 if point == "end" else -0.5 * (window - 1) * period_s
     scale = period_s * max(1, window - 1)  # conditioning: fit in τ = t/scale
@@ -214,7 +215,7 @@ def _check_sg(where, window, order, point, derivative, max_order):
                          f"sg_order + 2 = {order + 2} … 500 samples")
     if point not in POINTS:
         raise ValueError(f"block_settings.{where}.sg_point = {point!r}: must be one of "
-                         f"{', '.join(POINTS)}")
+                         f"{choices(POINTS)}")
 
 
 @dataclass(frozen=True)

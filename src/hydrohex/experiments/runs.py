@@ -69,6 +69,7 @@ from hydrohex.analysis import metrics
 from hydrohex.control import presets
 from hydrohex.control.inner import CdpSettings, HydraulicBelief, IndiSettings
 from hydrohex.control.outer import IndiMotionSettings, believed_mechanics
+from hydrohex.hints import choices
 from hydrohex.parameters import MachineParameters, load_parameters, pack_mechanics
 from hydrohex.parameters.plausibility import check_setting
 
@@ -148,7 +149,7 @@ def check_settings(settings: dict, where: str = "scenario") -> dict:
             continue
         if key == "hydraulic_belief" and value not in HYDRAULIC_BELIEFS:
             raise ValueError(f"{where}: hydraulic_belief = {value!r}: must be one of "
-                             f"{', '.join(HYDRAULIC_BELIEFS)}")
+                             f"{choices(HYDRAULIC_BELIEFS)}")
         if key == "faults":
             ok = isinstance(value, list | tuple) and all(isinstance(f, dict) for f in value)
         elif key == "params_set":

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from hydrohex.hints import choices
 from hydrohex.parameters.machine import ParameterError, _finite, _nonnegative, _positive
 
 PRESSURE_SENSOR_LOCATIONS = ("valve", "chamber")
@@ -62,14 +63,14 @@ class Sensors:
                 if value not in JACK_VELOCITY_SOURCES:
                     raise ParameterError(
                         f"[sensors] {f.name} = {value!r}: must be one of "
-                        f"{', '.join(JACK_VELOCITY_SOURCES)}")
+                        f"{choices(JACK_VELOCITY_SOURCES)}")
             elif f.name in ("jack_velocity_filter_hz", "jack_velocity_filter_damping"):
                 _positive("sensors", f.name, value)
             elif f.name == "pressure_sensor_location":
                 if value not in PRESSURE_SENSOR_LOCATIONS:
                     raise ParameterError(
                         f"[sensors] {f.name} = {value!r}: must be one of "
-                        f"{', '.join(PRESSURE_SENSOR_LOCATIONS)}")
+                        f"{choices(PRESSURE_SENSOR_LOCATIONS)}")
             elif f.name in PER_LEG:
                 object.__setattr__(self, f.name, per_leg(f.name, value))
             elif f.name.endswith("_bias_m"):
