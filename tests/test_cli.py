@@ -35,6 +35,25 @@ def test_run_writes_dataset_figure_and_metrics(tmp_path, capsys):
         xr.testing.assert_identical(ds, simulate(scn))
 
 
+def test_run_names_every_file_it_wrote_as_its_manifest_does(tmp_path, capsys):
+    """The comparison's run_feedforward_pd.nc too (force-source legs: a quick run)."""
+    import json
+
+    from hydrohex.output_folders import MANIFEST
+
+    out = tmp_path / "out"
+    assert main(["run", "--profile", "profile1", "--duration", "0.2", "--actuator",
+                 "force_source", "--format", "nc,csv", "--output", str(out),
+                 "--no-progress"]) == 0
+    printed = " ".join(capsys.readouterr().out.split())
+    names = json.loads((out / MANIFEST).read_text())["run"]
+    assert "run_feedforward_pd.nc" in names and "run_feedforward_pd.csv" in names
+    assert f"wrote {len(names)} files in {out}: " in printed
+    listed = printed.split(f"wrote {len(names)} files in {out}: ")[1].split(", ")
+    assert sorted(listed) == sorted(names)
+    assert sorted(p.name for p in out.iterdir() if p.name != MANIFEST) == sorted(names)
+
+
 def test_a_failed_comparison_process_is_reported_in_the_parent(monkeypatch):
     """The comparison's process sends its error back (the child is forked: it runs the
     patched function), and a child that dies without a result is named, not waited for."""
@@ -111,6 +130,8 @@ def _scenario(tmp_path, text):
     ('profile = "profile1"\nprofile_kwargs = {amplitude_m = 2.0}',
      ("trajectory refused", "jack length")),
     ("this is not toml", ("not valid TOML",)),
+    ('compare_with = "indy"', ("scenario.toml: compare_with = 'indy': unknown (did you mean "
+                               "'indi'?); valid: adaptive",)),
 ])
 def test_bad_scenario_files_give_one_line_naming_the_key(tmp_path, capsys, text, names):
     assert main(_scenario(tmp_path, text)) == 2
@@ -134,6 +155,43 @@ def test_every_command_has_help_with_an_example(capsys):
         assert "example:" in capsys.readouterr().out
 
 
+def _help(command: str, capsys) -> str:
+    """``hydrohex COMMAND --help``, its lines joined (argparse wraps them)."""
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    return " ".join(capsys.readouterr().out.replace("\u00a0", " ").split())
+
+
+def test_experiment_help_names_every_key_it_accepts(capsys):
+    """The keys in --help come from the registries: the beyond-the-thesis ones too."""
+    import re
+
+    from hydrohex import experiments, listing
+
+    text = _help("experiment", capsys)
+    keys = [*experiments.EXPERIMENTS, *experiments.FAULT_EXPERIMENTS,
+            *experiments.BEYOND_EXPERIMENTS]
+    assert listing.experiment_keys() in text
+    assert "B1a … B1e" in text and "B5b" in text and "B3O3" in text and "FI" in text
+    listed = []  # the ranges expanded back: every key, in order, once
+    for part in re.split(r", | \([^)]*\);? ?", listing.experiment_keys()):
+        first, _, last = part.partition(" … ")
+        run = [first] if not last else keys[keys.index(first):keys.index(last) + 1]
+        listed += [k for k in run if k]
+    assert listed == keys
+    assert "B1a … B1e" in _help("sweep", capsys)
+
+
+def test_analyze_help_says_what_each_analysis_and_output_is(capsys):
+    from hydrohex import cli
+
+    text = _help("analyze", capsys)
+    for name, line in cli.ANALYSES.items():
+        assert f"{name}: {' '.join(line.split())}" in text
+    assert "--output DIR the folder of the figure" in text
+    assert "(default: hydrohex-output)" in text
+
+
 def test_params_show_and_check(tmp_path, capsys):
     assert main(["params", "show"]) == 0
     assert "piston_area_m2" in capsys.readouterr().out
@@ -142,6 +200,23 @@ def test_params_show_and_check(tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text("[geometry]\n")
     assert main(["params", "check", str(bad)]) == 2
+
+
+def test_params_check_names_a_changed_srs_as_run_does(tmp_path, capsys):
+    """A partial file (base = "srs" and one changed key) is 'SRS (modified)' for params
+    check, as the dataset and hydrohex run's first line call it."""
+    from hydrohex.parameters import load_parameters
+    from hydrohex.parameters.export import label
+
+    partial = tmp_path / "heavy.toml"
+    partial.write_text('base = "srs"\n[platform]\nmass_kg = 4200.0\n')
+    assert label(load_parameters(partial)) == "SRS (modified)"
+    assert main(["params", "check", str(partial)]) == 0
+    assert "valid parameter set 'SRS (modified)'" in capsys.readouterr().out
+    assert main(["params", "check", "srs", "--set", "platform.mass_kg=4200.0"]) == 0
+    assert "'SRS (modified)'" in capsys.readouterr().out
+    assert main(["params", "check", "srs"]) == 0
+    assert "valid parameter set 'SRS'" in capsys.readouterr().out
 
 
 def test_analyze_commands(tmp_path, capsys):

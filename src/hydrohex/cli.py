@@ -30,6 +30,13 @@ FLAGSHIP = {"profile": "profile2_roll_pitch", "actuator": "hydraulic",
             "mass_belief_scale": 3970 / 4000, "preset": "chapter5"}
 
 
+#: The options of ``hydrohex run`` naming a block (the flag its errors name: --inner for
+#: --inner-controller, as the examples write it).
+BLOCK_FLAGS = {"actuator": "--actuator", "valve": "--valve", "line": "--line",
+               "inner_controller": "--inner", "outer_controller": "--outer",
+               "supervisor": "--supervisor", "compare_with": "--compare-with"}
+
+
 def _folder(text: str) -> Path:
     """An ``--output`` folder: not empty (``''`` would be the current folder)."""
     if not text.strip():
@@ -56,7 +63,9 @@ EXAMPLES = {
                "  hydrohex analyze bode --line none",
     "params": "hydrohex params show\n  hydrohex params check my_machine.toml\n"
               "  hydrohex params export srs --set platform.mass_kg=4200.0 --output heavy.toml",
-    "export": "hydrohex export hydrohex-output/profile2_roll_pitch/run.nc --format mat,csv",
+    "export": "hydrohex export hydrohex-output/profile2_roll_pitch/run.nc --format mat,csv\n"
+              "  hydrohex export run.nc --output for_matlab.mat   # the format from the "
+              "suffix",
     "animate": "hydrohex animate hydrohex-output/profile1/run.nc   # run.gif and "
                "run_workspace.png beside it\n"
                "  hydrohex animate run.nc --start 15 --end 25 --speed 0.5 --output heave.gif\n"
@@ -71,6 +80,32 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+    def format_help(self) -> str:
+        """The help, an argument's ``lazy_help`` (a function) filled in first: a text that
+        needs an import the command itself may not (the experiment registry)."""
+        for action in self._actions:
+            if callable(getattr(action, "lazy_help", None)):
+                action.help = action.lazy_help()
+        return super().format_help()
+
+
+class _Formatter(argparse.RawDescriptionHelpFormatter):
+    """The description as written; an argument's help wrapped, each of its lines (``\n``)
+    on its own (one line per choice)."""
+
+    def _split_lines(self, text: str, width: int) -> list[str]:
+        lines: list[str] = []
+        for line in text.split("\n"):
+            lines += super()._split_lines(line, width)
+        return lines
+
+
+def _experiment_keys(what: str = "the experiment's key") -> str:
+    from hydrohex import listing
+
+    keys = listing.experiment_keys().replace(" … ", "\u00a0…\u00a0")  # F1 … F9 unbroken
+    return f"{what}: {keys}; hydrohex list experiments gives their titles"
 
 
 def _log_options(p: argparse.ArgumentParser, default=lambda value: value) -> None:
@@ -91,7 +126,7 @@ _log_options(_COMMON, default=lambda value: argparse.SUPPRESS)
 def _sub(sub, name: str, text: str) -> argparse.ArgumentParser:
     return sub.add_parser(name, help=text, description=text, parents=[_COMMON],
                           epilog=f"example:\n  {EXAMPLES[name]}",
-                          formatter_class=argparse.RawDescriptionHelpFormatter)
+                          formatter_class=_Formatter)
 
 
 def _sweep_options(p: argparse.ArgumentParser) -> None:
@@ -144,15 +179,17 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--duration", type=float, default=None, metavar="S",
                      help="simulated time in s (default: the profile's own duration)")
     _parameter_options(run)
-    for kind, short in (("actuator", None), ("valve", None), ("line", None),
-                        ("inner_controller", "--inner"), ("outer_controller", "--outer"),
-                        ("supervisor", None)):
-        flags = [f"--{kind.replace('_', '-')}"] + ([short] if short else [])
+    for kind, short in BLOCK_FLAGS.items():
+        if kind == "compare_with":
+            continue
+        long = f"--{kind.replace('_', '-')}"
+        flags = [long] + ([short] if short != long else [])
         run.add_argument(*flags, dest=kind, default=None, metavar="NAME",
-                         help=f"{' | '.join(blocks.names(kind))}, or a user's block "
-                              "'file.py:NAME' / 'module:NAME'")
+                         help=f"{' | '.join(blocks.names(kind))}, or "
+                              f"{blocks.registry.USER_BLOCK}")
     run.add_argument("--compare-with", default=None, metavar="NAME",
-                     help="a second outer controller run beside, or 'none'")
+                     help="a second outer controller run beside (an --outer NAME), or "
+                          "'none'")
     run.add_argument("--seed", type=int, default=None, help="seed of the sensor noise")
     run.add_argument("--output", type=_folder, default=None, metavar="DIR",
                      help="output folder (default: hydrohex-output/<profile>)")
@@ -163,13 +200,16 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     _strict_option(run)
 
-    exp = _sub(sub, "experiment", "run one experiment of the thesis and judge its findings")
-    exp.add_argument("key", help="M1 … M3, F1 … F9, O1 … O5, S4, S5, or FI (the fault "
-                                 "catalogue)")
+    exp = _sub(sub, "experiment", "run one experiment and judge its findings (the thesis's, "
+                                   "the fault catalogue, beyond)")
+    exp.add_argument("key", help="the experiment's key (hydrohex list experiments)"
+                     ).lazy_help = _experiment_keys
     _sweep_options(exp)
 
     sw = _sub(sub, "sweep", "run an experiment's levels × repetitions (robustness sweep)")
-    sw.add_argument("key", help="the experiment whose levels are swept")
+    sw.add_argument("key", help="the experiment whose levels are swept"
+                    ).lazy_help = functools.partial(_experiment_keys,
+                                                    "the experiment whose levels are swept")
     sw.add_argument("--repetitions", type=int, default=None, metavar="N",
                     help="runs per level, each with its own noise seed")
     _sweep_options(sw)
@@ -197,27 +237,38 @@ def _build_parser() -> argparse.ArgumentParser:
                               "SISO INDI, one leg's inner loop with the pressure sensed in "
                               "the chamber or at the valve) and the spool-to-load-pressure "
                               "frequency response")
-    an.add_argument("what", choices=("eigenvalues", "map", "indi", "bode", "loop"))
-    an.add_argument("--inner", default="indi",
+    an.add_argument("what", choices=ANALYSES,
+                    help="the analysis:\n" + "\n".join(f"{name}: {text}" for name, text
+                                                         in ANALYSES.items()))
+    an.add_argument("--inner", default=None,
                     choices=("indi", "cdp", "indi_notch", "cdp_notch"),
-                    help="loop: the inner controller (Chapter 4's settings; *_notch: with "
-                         "the synchronised notch at the lines' mode)")
+                    help="loop: the inner controller (default indi; Chapter 4's settings; "
+                         "*_notch: with the synchronised notch at the lines' mode)")
     an.add_argument("--no-filter", action="store_true",
                     help="loop: INDI without its pressure filter H_t (as M3)")
-    an.add_argument("--opening", type=float, default=0.0, metavar="XI",
+    an.add_argument("--opening", type=float, default=None, metavar="XI",
                     help="loop: the main spools' opening to linearise at, a fraction of "
                          "the stroke in [-1, 1] (default 0, null; at zero load about the "
                          "jack velocity in m/s)")
-    an.add_argument("--line", default="both",
+    an.add_argument("--line", default=None,
                     help="bode: transmission lines none | modal, or both overlaid (default; "
                          "bode.png, else bode_lines_LINE.png)")
-    an.add_argument("--mass-scale", type=float, default=1.0, help="believed mass ×")
-    an.add_argument("--cog-offset-x", type=float, default=0.0, metavar="M",
-                    help="believed centre of gravity moved along body x (m)")
-    an.add_argument("--poses", type=int, default=200, help="poses of the workspace map")
-    an.add_argument("--alpha", type=float, default=1.0, help="α = Ĝ/G of the SISO loop")
-    an.add_argument("--output", type=_folder, default=Path("hydrohex-output"), metavar="DIR")
+    an.add_argument("--mass-scale", type=float, default=None,
+                    help="eigenvalues, map: believed mass × (default 1)")
+    an.add_argument("--cog-offset-x", type=float, default=None, metavar="M",
+                    help="eigenvalues, map: believed centre of gravity moved along body x "
+                         "(m; default 0)")
+    an.add_argument("--poses", type=int, default=None,
+                    help="map: poses of the workspace map (default 200)")
+    an.add_argument("--alpha", type=float, default=None,
+                    help="indi: α = Ĝ/G of the SISO loop (default 1)")
+    an.add_argument("--output", type=_folder, default=Path("hydrohex-output"), metavar="DIR",
+                    help="the folder of the figure (and map's CSV) (default: "
+                         "hydrohex-output)")
     _parameter_options(an)
+    for action in an._actions:  # --params, --set: not for indi
+        if action.dest in ("params", "overrides"):
+            action.help = "eigenvalues, map, bode, loop: " + action.help
 
     _animate_parser(sub)
 
@@ -231,11 +282,14 @@ def _build_parser() -> argparse.ArgumentParser:
     ex = _sub(sub, "export", "write a result (.nc) as .mat (MATLAB), time-series .csv, "
                              ".parquet or compressed .nc")
     ex.add_argument("result", type=Path, help="a run's NetCDF file (run.nc, runs/*.nc)")
-    ex.add_argument("--format", dest="formats", action="append", required=True,
-                    metavar="nc,mat,csv,parquet", help="comma-separated or repeated")
+    ex.add_argument("--format", dest="formats", action="append", default=None,
+                    metavar="nc,mat,csv,parquet",
+                    help="comma-separated or repeated (default: the one --output's suffix "
+                         "names)")
     ex.add_argument("--output", type=Path, default=None, metavar="FILE",
-                    help="the file to write (one format only; default: beside RESULT, "
-                         "with the format's suffix)")
+                    help="the file to write (one format only; its suffix, if it names a "
+                         "format, must be that of --format; default: beside RESULT, with "
+                         "the format's suffix)")
 
     ls = _sub(sub, "list", "list the experiments, the blocks or the trajectory profiles")
     ls.add_argument("what", nargs="?", choices=("experiments", "blocks", "profiles"),
@@ -328,6 +382,14 @@ def _settings(args: argparse.Namespace) -> dict:
             "none", settings.get("outer_controller", "feedforward_pd")):
         settings.pop("compare_with")  # nothing to compare with (or itself: run it once)
     settings = check_settings(settings, where)
+    for kind, flag in BLOCK_FLAGS.items():  # a bad name blames the option that gave it
+        value = getattr(args, kind)
+        if value is not None and settings.get(kind) == value:
+            blocks.resolve(kind if kind != "compare_with" else "outer_controller", value,
+                           where=f"{flag} {value!r}")
+    if settings.get("compare_with") and args.compare_with is None:  # the scenario file's
+        blocks.resolve("outer_controller", settings["compare_with"],
+                       where=f"{where}: compare_with = {settings['compare_with']!r}")
     if settings.get("kind", "engine") != "engine" or "alpha" in settings:
         key = "alpha" if "alpha" in settings else "kind"
         raise ValueError(f"{where}: {key} = {settings[key]!r}: the single-actuator rig's; "
@@ -514,9 +576,8 @@ def _run(args: argparse.Namespace) -> int:
         {n: results[n][1] for n in outers}).to_csv(path)
     publish(out, "run", files, legacy=(*(f"run*.{f}" for f in exports.FORMATS),
                                        "tracking_errors.png", "metrics.csv"))
-    console.print(f"wrote {', '.join(str(out / f'run.{f}') for f in formats)}, "
-                  f"{out / 'tracking_errors.png'} and {out / 'metrics.csv'} (output folder: "
-                  f"{out})")
+    console.print(f"wrote {len(files)} files in {out}: {', '.join(files)}", highlight=False,
+                  soft_wrap=True)  # every file of the run's manifest entry
     return _strict(args, warned)
 
 
@@ -575,6 +636,9 @@ def _executor(args):
         client = Client(args.scheduler, timeout=10)
     except OSError as exc:
         raise ValueError(f"--scheduler {args.scheduler}: cannot connect ({exc})") from None
+    except (ValueError, TypeError) as exc:  # distributed's address parsing: name the option
+        raise ValueError(f"--scheduler {args.scheduler}: not an address tcp://HOST:PORT "
+                         f"({_one_line(exc)})") from None
     return client.get_executor(), client
 
 
@@ -752,6 +816,47 @@ def _acceptance(args: argparse.Namespace) -> int:
 
 MAX_POSES = 100_000  # the workspace map's poses (a bound on its run time)
 
+#: The analyses of ``hydrohex analyze``, each with its line of --help.
+ANALYSES = {
+    "eigenvalues": "eigenvalues of Ĝ G⁻¹ at neutral against the believed mass and centre "
+                   "of gravity (eigenvalues.png)",
+    "map": "the smallest eigenvalue over random workspace poses (eigenvalue_map.csv, .png)",
+    "indi": "SISO INDI's stability and margins against α = Ĝ/G (indi_stability.png)",
+    "bode": "spool to load pressure frequency response of leg 1 (bode.png)",
+    "loop": "one leg's sampled inner loop, P_L sensed in the chamber and at the valve "
+            "(inner_loop_*.png)",
+}
+_MACHINE = ("eigenvalues", "map", "bode", "loop")
+#: analyze's options (dest: flag, the analyses it applies to, its default; None: given or
+#: not is all that matters); a given option its analysis does not read is an error.
+ANALYZE_OPTIONS = {
+    "inner": ("--inner", ("loop",), "indi"),
+    "no_filter": ("--no-filter", ("loop",), False),
+    "opening": ("--opening", ("loop",), 0.0),
+    "line": ("--line", ("bode",), "both"),
+    "mass_scale": ("--mass-scale", ("eigenvalues", "map"), 1.0),
+    "cog_offset_x": ("--cog-offset-x", ("eigenvalues", "map"), 0.0),
+    "poses": ("--poses", ("map",), 200),
+    "alpha": ("--alpha", ("indi",), 1.0),
+    "params": ("--params", _MACHINE, None),
+    "overrides": ("--set", _MACHINE, []),
+}
+
+
+def _analysis_options(args: argparse.Namespace) -> None:
+    """Refuse the options given that ``args.what`` does not read; the others' defaults in."""
+    wrong = []
+    for dest, (flag, analyses, default) in ANALYZE_OPTIONS.items():
+        value = getattr(args, dest)
+        given = not (value is None or value is False or value == [])
+        if given and args.what not in analyses:
+            wrong.append(f"{flag}: only for analyze {', '.join(analyses)}")
+        if not given and default is not None:
+            setattr(args, dest, default)
+    if wrong:
+        raise ValueError(f"{'; '.join(wrong)} (not {args.what})")
+
+
 def _analyze(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -760,6 +865,7 @@ def _analyze(args: argparse.Namespace) -> int:
     from hydrohex.parameters import pack_mechanics
     from hydrohex.parameters.plausibility import check_setting
 
+    _analysis_options(args)
     check_setting("--mass-scale", "mass_scale", args.mass_scale)
     check_setting("--cog-offset-x", "cog_belief_offset_x_m", args.cog_offset_x)
     if not 1 <= args.poses <= MAX_POSES:
@@ -911,8 +1017,11 @@ def _animate(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
+    from hydrohex.exports import check_netcdf
     from hydrohex.report.animate import plan_view
 
+    if args.result.is_file():  # a CSV, say: one line, not xarray's backend advice
+        check_netcdf(args.result)
     progress = []  # the bar, once the number of frames is known
     plan = plan_view(args.result, args.output, fps=args.fps, speed=args.speed,
                      start_s=args.start, end_s=args.end, params=args.params,
@@ -942,13 +1051,16 @@ def _params(args: argparse.Namespace) -> int:
                          "text)")
     if args.output is not None and args.output.is_dir():
         raise ValueError(f"--output {args.output}: is a folder; give the file to write")
+    from hydrohex.parameters.export import label
+
     machine = _machine(args, args.source)
+    name = label(machine)  # as hydrohex run calls it: 'SRS (modified)' for a changed SRS
     if args.action == "check":
-        print(f"{args.source}: valid parameter set {machine.name!r}")
+        print(f"{args.source}: valid parameter set {name!r}")
         return 0
     from hydrohex import __version__
 
-    text = to_toml(machine, f"Parameter set {machine.name!r}: {args.source}"
+    text = to_toml(machine, f"Parameter set {name!r}: {args.source}"
                    + "".join(f" --set {o}" for o in args.overrides) + f" (hydrohex "
                    f"{__version__}).\nLoad it with --params FILE or "
                    "hydrohex.parameters.load_parameters(FILE).")
@@ -956,7 +1068,7 @@ def _params(args: argparse.Namespace) -> int:
         print(text, end="")
         return 0
     atomic_write(args.output, lambda p: p.write_text(text, encoding="utf-8"))
-    print(f"wrote {args.output} (parameter set {machine.name!r})")
+    print(f"wrote {args.output} (parameter set {name!r})")
     return 0
 
 
