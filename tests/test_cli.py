@@ -172,14 +172,14 @@ def test_experiment_help_names_every_key_it_accepts(capsys):
     keys = [*experiments.EXPERIMENTS, *experiments.FAULT_EXPERIMENTS,
             *experiments.BEYOND_EXPERIMENTS]
     assert listing.experiment_keys() in text
-    assert "B1a … B1e" in text and "B5b" in text and "B3O3" in text and "FI" in text
+    assert "B1a … B1f" in text and "B5b" in text and "B3O3" in text and "FI" in text
     listed = []  # the ranges expanded back: every key, in order, once
     for part in re.split(r", | \([^)]*\);? ?", listing.experiment_keys()):
         first, _, last = part.partition(" … ")
         run = [first] if not last else keys[keys.index(first):keys.index(last) + 1]
         listed += [k for k in run if k]
     assert listed == keys
-    assert "B1a … B1e" in _help("sweep", capsys)
+    assert "B1a … B1f" in _help("sweep", capsys)
 
 
 def test_analyze_help_says_what_each_analysis_and_output_is(capsys):
