@@ -23,9 +23,14 @@ def test_quick_reproduce_covers_every_experiment_with_computed_verdicts(tmp_path
     html = (tmp_path / "report.html").read_text()
     for key, e in EXPERIMENTS.items():
         assert f"## {key}: {e.title}" in md
-        assert f"<h2>{key}:" in html
+        assert f"<h2 id='{key}'>{key}:" in html and f"<a href='#{key}'>{key}</a>" in html
     assert "data:image/png;base64," in html  # self-contained
-    rows = [line for line in md.splitlines() if re.match(r"\| [MFOS]\d \|", line)]
+    # the first line says how many hold and which experiments miss, as the table does
+    score = rp.scorecard(summary)[0]
+    assert md.splitlines()[2] == f"**{score}**"
+    counts = rp.summary_counts(summary)
+    assert score.startswith(f"{counts['yes']} of {len(summary)} findings reproduced; not: ")
+    rows = [line for line in md.splitlines() if re.match(r"\| \[[MFOS]\d\]\(#", line)]
     assert len(rows) == sum(len(e.findings) for e in EXPERIMENTS.values()) == len(summary)
 
     # every verdict is the finding's criterion on the written metrics, recomputed here
@@ -67,3 +72,11 @@ def test_a_bar_in_a_finding_does_not_break_the_markdown_row():
                "ours": "|x|", "criterion": "c", "holds": True}
     row = _markdown([], [verdict], True, 1.0).splitlines()[-1]
     assert row.replace("\\|", "").count("|") == 6  # five cells
+
+
+def test_the_scorecard_names_each_missed_experiment_once_with_its_count():
+    summary = [{"experiment": k, "holds": h} for k, h in
+               (("F1", True), ("F8", False), ("F8", False), ("O1", False), ("S5", None))]
+    assert rp.scorecard(summary)[0] == ("1 of 5 findings reproduced; not: F8 (2), O1; "
+                                       "1 not measured.")
+    assert rp.scorecard(summary[:1], rp.BEYOND)[0] == "1 of 1 claims hold."

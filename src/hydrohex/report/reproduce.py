@@ -151,16 +151,34 @@ class Wording:
     the line under an experiment that corresponds to no figure of the thesis."""
 
     title: str = "hydrohex: the thesis reproduced"
-    claim: str = "thesis's figure"
+    claim: str = "the thesis says (and where)"
     verdict: str = "same finding?"
     no_figure: str = "The thesis states this result in its text (no figure); ours: the " \
                      "figures below."
+    held: str = "findings reproduced"
 
 
 #: ``hydrohex reproduce``'s words, and ``hydrohex beyond``'s (this project's claims)
 THESIS = Wording()
 BEYOND = Wording("hydrohex: beyond the thesis", "claim (and what it rests on)", "holds?",
-                 "This project's claims, beyond the thesis; the figures below.")
+                 "This project's claims, beyond the thesis; the figures below.",
+                 "claims hold")
+
+
+def scorecard(summary: list[dict], wording: Wording = THESIS) -> tuple[str, list[str]]:
+    """The report's first line — how many findings hold, and the experiments of those that
+    do not (a key once per finding it misses: "F8 (2)") — and those keys."""
+    counts = summary_counts(summary)
+    missed = list(dict.fromkeys(v["experiment"] for v in summary if v["holds"] is False))
+    times = {k: sum(v["experiment"] == k and v["holds"] is False for v in summary)
+             for k in missed}
+    text = f"{counts['yes']} of {len(summary)} {wording.held}"
+    if missed:
+        text += "; not: " + ", ".join(k + (f" ({times[k]})" if times[k] > 1 else "")
+                                      for k in missed)
+    if counts["not measured"]:
+        text += f"; {counts['not measured']} not measured"
+    return text + ".", missed
 
 
 def _thesis_line(e: Experiment, wording: Wording = THESIS) -> str:
@@ -180,7 +198,9 @@ def _cited(v: dict) -> str:
 
 
 def _markdown(sections, summary, quick, minutes, wording: Wording = THESIS) -> str:
-    lines = [f"# {wording.title}", "",
+    score, _ = scorecard(summary, wording)
+    lines = [f"# {wording.title}", "", f"**{score}**", "",
+             "Experiments: " + " · ".join(f"[{e.key}](#{e.key})" for e, *_ in sections), "",
              f"{'Quick run (shorter runs, fewer levels)' if quick else 'Full run'}, "
              f"{minutes:.1f} min. Every verdict is the stated criterion evaluated on the "
              "metrics below.", "", f"| experiment | {wording.claim} | our figure | criterion "
@@ -188,10 +208,12 @@ def _markdown(sections, summary, quick, minutes, wording: Wording = THESIS) -> s
     def cell(text) -> str:  # a "|" in a cell (|e|, |q̇|) would end it
         return str(text).replace("|", "\\|")
 
-    lines += [f"| {v['experiment']} | {cell(_cited(v))} | {cell(v['ours'])} | "
-              f"{cell(v['criterion'])} | {verdict_text(v['holds'])} |" for v in summary]
+    lines += [f"| [{v['experiment']}](#{v['experiment']}) | {cell(_cited(v))} | "
+              f"{cell(v['ours'])} | {cell(v['criterion'])} | {verdict_text(v['holds'])} |"
+              for v in summary]
     for e, table, figs, warns in sections:
-        lines += ["", f"## {e.key}: {e.title} ({e.section})", "", _thesis_line(e, wording), "",
+        lines += ["", f'<a id="{e.key}"></a>', "", f"## {e.key}: {e.title} ({e.section})", "",
+                  _thesis_line(e, wording), "",
                   readable(table).to_markdown() if len(table) else "(no runs)"]
         if warns:
             lines += ["", "Run health:", ""] + [f"- {w}" for w in warns]
@@ -204,20 +226,28 @@ def _html(sections, summary, quick, minutes, wording: Wording = THESIS) -> str:
     def cell(x):
         return f"<td>{html.escape(str(x))}</td>"
 
+    def link(key):
+        return f"<a href='#{html.escape(key)}'>{html.escape(key)}</a>"
+
     def row(v):
         text = verdict_text(v["holds"])
-        return (f"<tr>{cell(v['experiment'])}{cell(_cited(v))}{cell(v['ours'])}"
+        return (f"<tr><td>{link(v['experiment'])}</td>{cell(_cited(v))}{cell(v['ours'])}"
                 f"{cell(v['criterion'])}<td class='{text.replace(' ', '-')}'>{text}</td></tr>")
 
+    score, missed = scorecard(summary, wording)
+    for key in missed:  # the missed experiments in the score line link to their sections
+        score = score.replace(f" {key}", f" {link(key)}", 1)
     rows = "".join(row(v) for v in summary)
     head = "".join(f"<th>{html.escape(h)}</th>" for h in (
         "experiment", wording.claim, "our figure", "criterion", wording.verdict))
-    body = [f"<h1>{html.escape(wording.title)}</h1><p>{'Quick' if quick else 'Full'} run, "
+    contents = " · ".join(link(e.key) for e, *_ in sections)
+    body = [f"<h1>{html.escape(wording.title)}</h1><p class='score'>{score}</p>"
+            f"<p>Experiments: {contents}</p><p>{'Quick' if quick else 'Full'} run, "
             f"{minutes:.1f} min. Every verdict is the stated criterion evaluated on the "
             f"metrics.</p><table><tr>{head}</tr>{rows}</table>"]
     for e, table, figs, warns in sections:
-        body.append(f"<h2>{e.key}: {html.escape(e.title)} ({e.section})</h2>"
-                    f"<p>{html.escape(_thesis_line(e, wording))}</p>")
+        body.append(f"<h2 id='{html.escape(e.key)}'>{e.key}: {html.escape(e.title)} "
+                    f"({e.section})</h2><p>{html.escape(_thesis_line(e, wording))}</p>")
         if len(table):
             body.append("<div class='table'>" + readable(table).to_html(
                 classes="levels", border=0) + "</div>")
@@ -233,7 +263,8 @@ def _html(sections, summary, quick, minutes, wording: Wording = THESIS) -> str:
              "padding:3px 5px}.table{overflow-x:auto;max-width:100%}"
              "table.levels{font-size:11px}table.levels td{text-align:right;"
              "white-space:nowrap}table.levels th{max-width:9em;white-space:normal}"
-             ".yes{background:#d4f4d4}.no{background:#f8d0d0}"
+             ".yes{background:#d4f4d4}.no{background:#f8d0d0}.score{font-size:1.2em;"
+             "font-weight:bold}"
              ".figures img{max-width:100%;display:block;margin:0.5em 0}")
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>"
             f"{html.escape(wording.title)}</title><style>{style}</style></head><body>"
