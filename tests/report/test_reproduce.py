@@ -52,7 +52,8 @@ def test_quick_reproduce_covers_every_experiment_with_computed_verdicts(tmp_path
     # purpose: x_m sampled with P_L, nominal beliefs with the lines' oil, the chapters'
     # K_p presets, S5 of one model (its legless view in columns of its own); then the
     # machine's own error sources (estimated jack velocity, lap scatter, friction), the
-    # port width for 1 m/s with the laps, F8/F9 on the identified Φ_n, Chapter 5's 3970 kg
+    # port width for 1 m/s with the laps, F8/F9 on the identified Φ_n, Chapter 5's 3970 kg;
+    # and ρ left undefined (empty) for O5's two holds, where it was the error over q̇'s noise
     golden = pd.read_csv(GOLDEN).set_index("run_id").sort_index()
     ours = table.set_index("run_id").sort_index()
     assert list(ours.index) == list(golden.index)

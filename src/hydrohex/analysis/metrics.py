@@ -129,7 +129,11 @@ def tracking(ds: xr.Dataset, scenario=None, *, machine=None, start_s: float = 0.
 
 def rho(ds: xr.Dataset, start_s: float = 0.0) -> float:
     """ρ = max |e| / max |q̇| (s) over all legs, thesis eq. 4.38 (Table 4.1): the position
-    error relative to the speed, comparable between machines and manoeuvres."""
+    error relative to the speed, comparable between machines and manoeuvres. NaN for a
+    manoeuvre without motion (the reference's jacks below 1 mm/s: a hold), where the ratio
+    would be the error over the noise of q̇."""
+    if np.abs(_after(ds, "jack_velocity_ref", start_s)).max() < 1e-3:
+        return float("nan")
     e = _after(ds, "jack_length", start_s) - _after(ds, "jack_length_ref", start_s)
     return float(np.abs(e).max() / np.abs(_after(ds, "jack_velocity", start_s)).max())
 

@@ -457,7 +457,9 @@ def _engine(settings: dict, machine: MachineParameters | None):
         out.update(metrics.force_errors(ds, scale, start))
     out.update(metrics.leg_errors(ds, start))
     out.update(metrics.cartesian_errors(ds, pack_mechanics(truth), start))
-    out["rho_s"] = metrics.rho(ds, start)
+    rho = metrics.rho(ds, start)
+    if not math.isnan(rho):  # NaN: a manoeuvre without motion (a hold), ρ undefined
+        out["rho_s"] = rho
     if settings.get("perturbation"):
         out.update(metrics.perturbation_ratio(ds, scn.hydraulic_belief,
                                               truth.stroke.neutral_length_m, start))
