@@ -221,6 +221,11 @@ def test_params_check_names_a_changed_srs_as_run_does(tmp_path, capsys):
 
 def test_analyze_commands(tmp_path, capsys):
     out = ["--output", str(tmp_path)]
+    assert main(["analyze", "eigenvalues", "--mass-scale", "0.7", *out]) == 0
+    printed = capsys.readouterr().out
+    assert "Proposition 1 (all > 0.5): holds" in printed
+    # the one-model view beside the controller's: three unit eigenvalues at −30 % (S5)
+    assert printed.split("one model, as the thesis's §5.5.4: ")[1].count("1.0000") == 3
     assert main(["analyze", "eigenvalues", "--cog-offset-x", "1.0", *out]) == 0
     assert "Proposition 1 (all > 0.5): holds" in capsys.readouterr().out
     assert (tmp_path / "eigenvalues.png").stat().st_size > 10_000

@@ -883,10 +883,12 @@ def _analyze(args: argparse.Namespace) -> int:
         path = _figure(args.output, "eigenvalues.png", "analyze eigenvalues",
                        figures.eigenvalue_sweep(srs, args.mass_scale, args.cog_offset_x,
                                                 marks))
-        print("eigenvalues of Ĝ G⁻¹ at neutral (legless belief): "
+        one = mimo.mismatch_eigenvalues(srs, belief, np.zeros(6), belief_legs=True)
+        print("eigenvalues of Ĝ G⁻¹ at neutral, the controller's legless Ĝ: "
               + ", ".join(f"{v.real:.4f}" for v in lam.values)
-              + f"; Proposition 1 (all > 0.5): {'holds' if lam.stable else 'fails'}; wrote "
-              f"{path}")
+              + f"; Proposition 1 (all > 0.5): {'holds' if lam.stable else 'fails'} "
+              "(Ĝ and G of one model, as the thesis's §5.5.4: "
+              + ", ".join(f"{v.real:.4f}" for v in one.values) + f"); wrote {path}")
     elif args.what == "map":
         import pandas as pd
 

@@ -64,15 +64,27 @@ def test_indi_stability_marks_each_alpha_and_the_bound():
 
 
 def test_eigenvalue_sweep_shows_six_eigenvalues_against_each_belief():
+    """Solid: Ĝ and G of one model (the thesis's, S5's verdict): at the nominal mass all six
+    are 1, at −30 % three stay 1; dashed: the controller's legless Ĝ, none 1 at nominal."""
     from hydrohex.parameters import load_parameters
 
     fig = af.eigenvalue_sweep(load_parameters(), marks=[("cog", 1.0, "S5: +1 m")],
-                              points=5)
+                              points=11)
     mass, cog = fig.axes
     for ax in (mass, cog):
-        assert len([ln for ln in ax.lines if len(ln.get_xdata()) == 5]) == 6
+        curves = [ln for ln in ax.lines if len(ln.get_xdata()) == 11]
+        assert [ln.get_linestyle() for ln in curves] == ["-"] * 6 + ["--"] * 6
         assert any(np.allclose(ln.get_ydata(), 0.5) for ln in ax.lines)  # Proposition 1
-    at_one_metre = min(ln.get_ydata()[-1] for ln in cog.lines if len(ln.get_xdata()) == 5)
+    one_model = [ln.get_ydata() for ln in mass.lines if len(ln.get_xdata()) == 11][:6]
+    legless = [ln.get_ydata() for ln in mass.lines if len(ln.get_xdata()) == 11][6:]
+    masses = mass.lines[0].get_xdata()
+    nominal, minus_30 = np.argmin(abs(masses - 1.0)), np.argmin(abs(masses - 0.7))
+    assert np.isclose(masses[nominal], 1.0) and np.isclose(masses[minus_30], 0.7)
+    np.testing.assert_allclose([y[nominal] for y in one_model], 1.0, atol=1e-6)
+    assert sum(abs(y[minus_30] - 1.0) < 1e-6 for y in one_model) == 3
+    assert all(abs(y[nominal] - 1.0) > 0.05 for y in legless)
+    at_one_metre = min(ln.get_ydata()[-1] for ln in cog.lines
+                       if len(ln.get_xdata()) == 11 and ln.get_linestyle() == "-")
     assert 0.5 < at_one_metre < 0.6  # S5's finding, read off the figure
     assert [t.get_text() for t in cog.texts] == [" S5: +1 m"]
     assert legend_is_outside(fig, cog.get_legend())

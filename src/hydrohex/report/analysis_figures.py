@@ -155,29 +155,40 @@ def indi_stability(alphas, period_s: float = 2e-4, kp_per_s: float = 80.0, sampl
     return fig
 
 
-def _eigenvalues(machine, mass_scale: float, cog_x_m: float) -> np.ndarray:
+def _eigenvalues(machine, mass_scale: float, cog_x_m: float,
+                 belief_legs: bool = False) -> np.ndarray:
     from hydrohex.analysis import mimo
     from hydrohex.control.outer import believed_mechanics
 
     belief = believed_mechanics(machine, mass_scale=mass_scale, cog_offset_m=(cog_x_m, 0, 0))
-    return mimo.mismatch_eigenvalues(machine, belief, np.zeros(6)).values.real
+    return np.sort(mimo.mismatch_eigenvalues(machine, belief, np.zeros(6),
+                                             belief_legs=belief_legs).values.real)
 
 
 def eigenvalue_sweep(machine, mass_scale: float = 1.0, cog_offset_x_m: float = 0.0,
                      marks=(), points: int = 41):
-    """The six eigenvalues of Ĝ G⁻¹ at neutral (Ĝ of a legless belief, as the thesis's
-    controller) against the believed mass (at ``cog_offset_x_m``) and against the believed
-    centre of gravity along body x (at ``mass_scale``); ``marks`` are (``"mass"`` or
+    """The six eigenvalues of Ĝ G⁻¹ at neutral against the believed mass (at
+    ``cog_offset_x_m``) and against the believed centre of gravity along body x (at
+    ``mass_scale``): solid, Ĝ and G of one model, both with the legs (the thesis's figure,
+    §5.5.4, what S5 judges); dashed, Ĝ of the motion controller's legless belief against
+    the legged plant (what the real controller sees). ``marks`` are (``"mass"`` or
     ``"cog"``, value, label) lines: the belief analysed, an experiment's levels."""
     masses = np.linspace(0.6, 1.6, points)
     offsets = np.linspace(-1.0, 1.0, points)
-    by_mass = np.array([_eigenvalues(machine, m, cog_offset_x_m) for m in masses])
-    by_cog = np.array([_eigenvalues(machine, mass_scale, d) for d in offsets])
     fig, axes = plt.subplots(1, 2, figsize=(11.5, 4.3), sharey=True, constrained_layout=True)
-    for ax, x, lam in ((axes[0], masses, by_mass), (axes[1], offsets, by_cog)):
-        for i in range(lam.shape[1]):
-            ax.plot(x, lam[:, i], color=plt.get_cmap("viridis")(i / 6), lw=1.3,
-                    label=rf"$\lambda_{i + 1}$")
+    top = 0.0
+    for legs, style, width in ((True, "-", 1.4), (False, "--", 0.9)):
+        by_mass = np.array([_eigenvalues(machine, m, cog_offset_x_m, legs) for m in masses])
+        by_cog = np.array([_eigenvalues(machine, mass_scale, d, legs) for d in offsets])
+        top = max(top, float(np.nanmax([by_mass.max(), by_cog.max()])))
+        for ax, x, lam in ((axes[0], masses, by_mass), (axes[1], offsets, by_cog)):
+            for i in range(lam.shape[1]):
+                ax.plot(x, lam[:, i], color=plt.get_cmap("viridis")(i / 6), lw=width,
+                        ls=style, alpha=1.0 if legs else 0.6,
+                        label=rf"$\lambda_{i + 1}$" if legs and ax is axes[0] else None)
+    for style, text in (("-", r"solid: $\hat G$ and $G$ of one model (§5.5.4)"),
+                        ("--", r"dashed: the controller's legless $\hat G$")):
+        axes[0].plot([], [], color="0.35", ls=style, lw=1.1, label=text)
     axes[0].fill_between([0.7, 1.5], 0.7, 1.5, color="k", alpha=0.07, lw=0,
                          label="thesis: about 0.7–1.5 for −30 … +50 % (§5.5.4)")
     axes[1].plot([-1.0, 1.0], [0.5, 0.5], "D", ms=9, mfc="none", mec="k", mew=1.3,
@@ -192,14 +203,15 @@ def eigenvalue_sweep(machine, mass_scale: float = 1.0, cog_offset_x_m: float = 0
     axes[1].set_xlabel(fr"believed centre of gravity offset along $x_b$ (m; mass "
                        fr"×{mass_scale:g})")
     axes[0].set_ylabel(r"eigenvalues of $\hat G G^{-1}$ at neutral (–)")
+    axes[1].set_xticks(np.linspace(-1.0, 1.0, 5))
     for ax in axes:
-        ax.set_ylim(0.0, max(2.0, float(np.nanmax([by_mass.max(), by_cog.max()])) * 1.05))
+        ax.set_ylim(0.0, max(2.0, top * 1.05))
         _unstable_region(ax, r"Proposition 1: stable iff all $\lambda > 0.5$")
         ax.grid(alpha=0.3)
     _one_legend(axes)
-    fig.suptitle(r"MIMO INDI: eigenvalues of $\hat G G^{-1}$ (G of the SRS with its legs, "
-                 r"$\hat G$ of a legless belief) — §5.3.2–5.3.3; no figure in the thesis",
-                 fontsize=10)
+    fig.suptitle(r"MIMO INDI: eigenvalues of $\hat G G^{-1}$ of the SRS at neutral (solid: "
+                 r"one model, as §5.5.4; dashed: the controller's legless $\hat G$) — "
+                 "§5.3.2–5.3.3", fontsize=10)
     return fig
 
 
