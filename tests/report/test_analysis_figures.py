@@ -115,6 +115,10 @@ def test_tables_in_readable_units_without_empty_columns():
     assert list(shown["leg err max (mm)"]) == ["0.01549", "–"]
     assert list(shown["F err RMS (% A_p P_s)"]) == ["0.35", "1.7"]
     assert list(shown["inner period (ms)"]) == ["0.2", "1"]
+    settings = readable(pd.DataFrame({"params_set": [
+        '{"line.friction_model": "frequency_dependent", "line.n_modes": 3}', "srs"]}))
+    assert list(settings.iloc[:, 0]) == [
+        "line.friction_model = frequency_dependent, line.n_modes = 3", "srs"]
 
 
 def test_the_html_report_names_the_thesis_figure_and_scrolls_its_tables(tmp_path):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import html
+import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -249,8 +250,11 @@ def _html(sections, summary, quick, minutes, wording: Wording = THESIS) -> str:
         body.append(f"<h2 id='{html.escape(e.key)}'>{e.key}: {html.escape(e.title)} "
                     f"({e.section})</h2><p>{html.escape(_thesis_line(e, wording))}</p>")
         if len(table):
-            body.append("<div class='table'>" + readable(table).to_html(
-                classes="levels", border=0) + "</div>")
+            levels = readable(table).reset_index().to_html(classes="levels", border=0,
+                                                            index=False)
+            # a long text cell (a level's name, its settings) wraps; numbers do not
+            levels = re.sub(r"<td>([^<]{25,})</td>", r"<td class='text'>\1</td>", levels)
+            body.append(f"<div class='table'>{levels}</div>")
         if warns:
             body.append("<p>Run health:</p><ul>" + "".join(
                 f"<li>{html.escape(w)}</li>" for w in warns) + "</ul>")
@@ -262,7 +266,9 @@ def _html(sections, summary, quick, minutes, wording: Wording = THESIS) -> str:
              "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;"
              "padding:3px 5px}.table{overflow-x:auto;max-width:100%}"
              "table.levels{font-size:11px}table.levels td{text-align:right;"
-             "white-space:nowrap}table.levels th{max-width:9em;white-space:normal}"
+             "white-space:nowrap}table.levels td.text{white-space:normal;text-align:left;"
+             "min-width:12em;max-width:22em;overflow-wrap:anywhere}"
+             "table.levels th{max-width:9em;white-space:normal}"
              ".yes{background:#d4f4d4}.no{background:#f8d0d0}.score{font-size:1.2em;"
              "font-weight:bold}"
              ".figures img{max-width:100%;display:block;margin:0.5em 0}")

@@ -11,6 +11,7 @@ without a value.
 
 from __future__ import annotations
 
+import json
 import math
 
 import pandas as pd
@@ -82,7 +83,22 @@ def heading(column: str) -> str:
     return f"{name} ({unit})" if unit else name
 
 
+def _settings_text(x: str) -> str:
+    """A table's setting written as JSON (``{"line.friction_model": "…", …}``) as
+    ``key = value`` pairs; anything else as it is."""
+    try:
+        value = json.loads(x)
+    except (TypeError, ValueError):
+        return x
+    if not isinstance(value, dict):
+        return x
+    return ", ".join(f"{k} = {json.dumps(v) if isinstance(v, dict | list) else v}"
+                     for k, v in value.items())
+
+
 def _value(x, factor: float):
+    if isinstance(x, str):
+        return _settings_text(x)
     if isinstance(x, bool) or not isinstance(x, int | float):
         return "–" if x is None else x
     if math.isnan(x):
