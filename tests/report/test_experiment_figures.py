@@ -229,3 +229,21 @@ def test_report_figures_written_beside_each_other(tmp_path):
 def test_an_unknown_signal_is_a_clear_error():
     with pytest.raises(ValueError, match="unknown figure signal 'speed'; valid: force_error"):
         ef.signal(synthetic_run(0, ""), "speed")
+
+
+def test_a_controller_keeps_its_colour_across_experiments():
+    """INDI blue, CdP and feedforward + PD orange in the thesis's experiments and in the
+    grouped ones beyond it; a variant the library has no colour for takes a colour that
+    means no controller (not blue, orange or green)."""
+    from hydrohex.experiments.beyond import BEYOND_EXPERIMENTS
+
+    def colours(e):
+        return {s.controller: s.base_colour for s in ef.styles(e, list(e.levels)).values()}
+
+    assert colours(EXPERIMENTS["O3"]) == {"feedforward + PD": "tab:orange",
+                                          "dual INDI": "tab:blue"}
+    assert colours(BEYOND_EXPERIMENTS["B3O3"])["dual INDI"] == "tab:blue"
+    b5b = colours(BEYOND_EXPERIMENTS["B5b"])
+    assert b5b["INDI, chamber"] == "tab:blue" and b5b["CdP, chamber"] == "tab:orange"
+    assert b5b["INDI + notch, valve"] not in ("tab:blue", "tab:orange", "tab:green")
+    assert len(set(b5b.values())) == len(b5b)

@@ -156,8 +156,21 @@ def styles(experiment, levels) -> dict[str, Style]:
         else:
             group = level_settings(experiment, level).get(key) if key else None
         groups.setdefault(group, []).append(level)
+    colours = {}
     if grouped is not None:
+        # a group of one known controller takes that controller's colour, as in every other
+        # figure (INDI blue, CdP orange …); the others the next colour no group has
+        compared = key
         key = "group"  # every group named and coloured as a controller is
+        for group, members in groups.items():
+            own = CONTROLLER_COLOURS.get(level_settings(experiment, members[0]).get(compared))
+            if own is not None and own not in colours.values():
+                colours[group] = own
+        known = set(CONTROLLER_COLOURS.values())  # given out last: they mean a controller
+        free = iter(c for c in sorted(GROUP_COLOURS, key=lambda c: c in known)
+                    if c not in colours.values())
+        for group in groups:
+            colours.setdefault(group, next(free, "tab:gray"))
     out = {}
     for g, (controller, members) in enumerate(groups.items()):
         if grouped is not None:
@@ -166,7 +179,7 @@ def styles(experiment, levels) -> dict[str, Style]:
             name = ((NAMES if key == "outer_controller" else INNER_NAMES).get(controller,
                                                                              controller)
                     if key else None)
-        base = (GROUP_COLOURS[g % len(GROUP_COLOURS)] if grouped is not None
+        base = (colours[controller] if grouped is not None
                 else CONTROLLER_COLOURS.get(controller, COLOURS[g % len(COLOURS)]))
         for i, level in enumerate(members):
             colour = (_shade(base, i, len(members)) if key else
