@@ -421,6 +421,7 @@ def summary(experiment, table: pd.DataFrame):
         if _log_worthy(marked):
             ax.set_yscale("log")
             plain_log_ticks(ax.yaxis)
+        ax.margins(x=0.06, y=0.1)  # the markers (9 points) whole inside the frame
         ax.set_ylabel(axis_label(metric), fontsize=9)
         ax.grid(alpha=0.3, which="both" if ax.get_yscale() == "log" else "major")
         if axis is None:
