@@ -280,22 +280,21 @@ def test_a_failed_analysis_leaves_its_folder_as_it_was(tmp_path, quick_analysis,
     import matplotlib.figure
 
     out = tmp_path / "analysis"
-    for what in ("map", "bode"):
-        assert main(["analyze", what, "--poses", "5", "--output", str(out)]) == 0
+    for what in (["map", "--poses", "5"], ["bode"]):
+        assert main(["analyze", *what, "--output", str(out)]) == 0
     (out / "notes.txt").write_text("the user's")
     before = _snapshot(out)
     assert set(before) == {"notes.txt", "eigenvalue_map.csv", "eigenvalue_map.png",
                            "bode.png"} | {
         n for n in before if n.startswith(".")}
-    for what, cls, name in (("map", pd.DataFrame, "to_csv"),
-                            ("bode", matplotlib.figure.Figure, "savefig")):
+    for what, cls, name in ((["map", "--poses", "5"], pd.DataFrame, "to_csv"),
+                            (["bode"], matplotlib.figure.Figure, "savefig")):
         with monkeypatch.context() as m:
             _write_then_fail(m, cls, name)
-            assert main(["analyze", what, "--poses", "5", "--output", str(out)]) == 2
+            assert main(["analyze", *what, "--output", str(out)]) == 2
             assert "disk full" in capsys.readouterr().err
             assert _snapshot(out) == before
-            assert main(["analyze", what, "--poses", "5", "--output",
-                         str(tmp_path / "new")]) == 2
+            assert main(["analyze", *what, "--output", str(tmp_path / "new")]) == 2
             assert not (tmp_path / "new").exists()
     # one analysis does not remove another's file; a rerun replaces its own
     assert main(["analyze", "bode", "--line", "none", "--output", str(out)]) == 0
