@@ -3,8 +3,9 @@
 Every ```python block immediately followed by a ```text block (its printed output) is one
 case, found by reading the guide: a new snippet with output is tested without being listed
 here. Each runs as a standalone script in a fresh temporary folder, so it must make its own
-input files; its stdout must equal the text block byte for byte. To regenerate a block after
-a model change, run the snippet and paste what it prints (and check the prose beside it).
+input files; its stdout must equal the text block byte for byte. After a change that moves
+an output on purpose, ``tests/data/regenerate_guide_outputs.py`` rewrites the blocks (check
+the prose beside each).
 """
 
 from __future__ import annotations
