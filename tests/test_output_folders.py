@@ -14,6 +14,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from concurrent.futures import Executor, Future
 
@@ -380,7 +381,10 @@ def test_ctrl_c_while_the_files_move_in_comes_after_they_all_moved(tmp_path, mon
     def replace(src, dst):
         real(src, dst)
         if os.path.basename(dst) == "a.txt":
-            os.kill(os.getpid(), signal.SIGINT)
+            # to the main thread itself: a process-wide kill may land on another thread
+            # (an earlier test's dask offload thread) and be handled only after publish
+            # returned, which is no test of publish (it failed the full suite at random)
+            signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
 
     monkeypatch.setattr(os, "replace", replace)
     with pytest.raises(KeyboardInterrupt):
