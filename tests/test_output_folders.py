@@ -14,7 +14,7 @@ import os
 import signal
 import subprocess
 import sys
-import threading
+import textwrap
 import time
 from concurrent.futures import Executor, Future
 
@@ -371,24 +371,34 @@ def test_a_command_replaces_only_its_own_files(tmp_path):
         publish(out / "mine.txt", "a", {"w.txt": _writes("a")})
 
 
-def test_ctrl_c_while_the_files_move_in_comes_after_they_all_moved(tmp_path, monkeypatch):
+def test_ctrl_c_while_the_files_move_in_comes_after_they_all_moved(tmp_path):
+    """Ctrl-C after the first file moved in: publish moves the rest, then raises
+    KeyboardInterrupt. In a process of its own: in the suite's process the signal's handling
+    depended on what ~1900 earlier tests had left running (it failed there at random)."""
+    code = textwrap.dedent("""
+        import os, signal, sys
+        from pathlib import Path
+        from hydrohex.output_folders import publish
 
-    from hydrohex.output_folders import publish
+        out, real = Path(sys.argv[1]), os.replace
 
+        def replace(src, dst):
+            real(src, dst)
+            if os.path.basename(dst) == "a.txt":
+                os.kill(os.getpid(), signal.SIGINT)
+
+        os.replace = replace
+        try:
+            publish(out, "c", {n: (lambda p, n=n: p.write_text(n)) for n in ("a.txt", "b.txt")})
+        except KeyboardInterrupt:
+            print("interrupted after", *sorted(p.name for p in out.iterdir()
+                                               if not p.name.startswith(".")))
+    """)
     out = tmp_path / "out"
-    real = os.replace
-
-    def replace(src, dst):
-        real(src, dst)
-        if os.path.basename(dst) == "a.txt":
-            # to the main thread itself: a process-wide kill may land on another thread
-            # (an earlier test's dask offload thread) and be handled only after publish
-            # returned, which is no test of publish (it failed the full suite at random)
-            signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
-
-    monkeypatch.setattr(os, "replace", replace)
-    with pytest.raises(KeyboardInterrupt):
-        publish(out, "c", {"a.txt": _writes("1"), "b.txt": _writes("2")})
+    done = subprocess.run([sys.executable, "-c", code, str(out)], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip() == "interrupted after a.txt b.txt"
     assert _names(out) == {"a.txt", "b.txt"}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
