@@ -373,13 +373,17 @@ def test_a_command_replaces_only_its_own_files(tmp_path):
 
 def test_ctrl_c_while_the_files_move_in_comes_after_they_all_moved(tmp_path):
     """Ctrl-C after the first file moved in: publish moves the rest, then raises
-    KeyboardInterrupt. In a process of its own: in the suite's process the signal's handling
-    depended on what ~1900 earlier tests had left running (it failed there at random)."""
+    KeyboardInterrupt. In a process of its own with the default Ctrl-C handler: in the
+    suite's process the handling depended on what ~1900 earlier tests had left (it failed
+    there at random; its children inherited SIGINT ignored)."""
     code = textwrap.dedent("""
         import os, signal, sys
         from pathlib import Path
         from hydrohex.output_folders import publish
 
+        # Ctrl-C as an interactive process has it: the suite's process (this one's
+        # parent) is at times found with SIGINT ignored, which a child inherits
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         out, real = Path(sys.argv[1]), os.replace
 
         def replace(src, dst):
