@@ -28,7 +28,7 @@ def test_quick_beyond_report(tmp_path):
         assert f"## {key}: {e.title}" in md
         assert (tmp_path / "figures" / f"{key}.png").exists()
     rows = [line for line in md.splitlines() if re.match(r"\| \[B\d\w*\]\(#B", line)]
-    assert md.splitlines()[2] == f"**{rp.scorecard(summary, rp.BEYOND)[0]}**"
+    assert md.splitlines()[2] == f"**{rp.scorecard(summary, rp.BEYOND)}**"
     assert len(rows) == sum(len(e.findings) for e in BEYOND_EXPERIMENTS.values()) \
         == len(summary)
 

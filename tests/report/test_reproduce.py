@@ -26,7 +26,7 @@ def test_quick_reproduce_covers_every_experiment_with_computed_verdicts(tmp_path
         assert f"<h2 id='{key}'>{key}:" in html and f"<a href='#{key}'>{key}</a>" in html
     assert "data:image/png;base64," in html  # self-contained
     # the first line says how many hold and which experiments miss, as the table does
-    score = rp.scorecard(summary)[0]
+    score = rp.scorecard(summary)
     assert md.splitlines()[2] == f"**{score}**"
     counts = rp.summary_counts(summary)
     assert score.startswith(f"{counts['yes']} of {len(summary)} findings reproduced; not: ")
@@ -78,6 +78,7 @@ def test_a_bar_in_a_finding_does_not_break_the_markdown_row():
 def test_the_scorecard_names_each_missed_experiment_once_with_its_count():
     summary = [{"experiment": k, "holds": h} for k, h in
                (("F1", True), ("F8", False), ("F8", False), ("O1", False), ("S5", None))]
-    assert rp.scorecard(summary)[0] == ("1 of 5 findings reproduced; not: F8 (2), O1; "
+    assert rp.scorecard(summary) == ("1 of 5 findings reproduced; not: F8 (2), O1; "
                                        "1 not measured.")
-    assert rp.scorecard(summary[:1], rp.BEYOND)[0] == "1 of 1 claims hold."
+    assert rp.scorecard(summary[:1], rp.BEYOND) == "1 of 1 claims hold."
+    assert "not: <F8> (2), <O1>;" in rp.scorecard(summary, key=lambda k: f"<{k}>")

@@ -13,6 +13,7 @@ import base64
 import html
 import re
 import time
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -166,20 +167,18 @@ BEYOND = Wording("hydrohex: beyond the thesis", "claim (and what it rests on)", 
                  "claims hold")
 
 
-def scorecard(summary: list[dict], wording: Wording = THESIS) -> tuple[str, list[str]]:
-    """The report's first line — how many findings hold, and the experiments of those that
-    do not (a key once per finding it misses: "F8 (2)") — and those keys."""
+def scorecard(summary: list[dict], wording: Wording = THESIS, key=str) -> str:
+    """The report's first line: how many findings hold, and the experiments of those that
+    do not, each once with the number it misses ("F8 (2)"), written by ``key`` (a link)."""
     counts = summary_counts(summary)
-    missed = list(dict.fromkeys(v["experiment"] for v in summary if v["holds"] is False))
-    times = {k: sum(v["experiment"] == k and v["holds"] is False for v in summary)
-             for k in missed}
+    missed = Counter(v["experiment"] for v in summary if v["holds"] is False)
     text = f"{counts['yes']} of {len(summary)} {wording.held}"
     if missed:
-        text += "; not: " + ", ".join(k + (f" ({times[k]})" if times[k] > 1 else "")
-                                      for k in missed)
+        text += "; not: " + ", ".join(key(k) + (f" ({n})" if n > 1 else "")
+                                      for k, n in missed.items())
     if counts["not measured"]:
         text += f"; {counts['not measured']} not measured"
-    return text + ".", missed
+    return text + "."
 
 
 def _thesis_line(e: Experiment, wording: Wording = THESIS) -> str:
@@ -199,7 +198,7 @@ def _cited(v: dict) -> str:
 
 
 def _markdown(sections, summary, quick, minutes, wording: Wording = THESIS) -> str:
-    score, _ = scorecard(summary, wording)
+    score = scorecard(summary, wording)
     lines = [f"# {wording.title}", "", f"**{score}**", "",
              "Experiments: " + " · ".join(f"[{e.key}](#{e.key})" for e, *_ in sections), "",
              f"{'Quick run (shorter runs, fewer levels)' if quick else 'Full run'}, "
@@ -235,9 +234,7 @@ def _html(sections, summary, quick, minutes, wording: Wording = THESIS) -> str:
         return (f"<tr><td>{link(v['experiment'])}</td>{cell(_cited(v))}{cell(v['ours'])}"
                 f"{cell(v['criterion'])}<td class='{text.replace(' ', '-')}'>{text}</td></tr>")
 
-    score, missed = scorecard(summary, wording)
-    for key in missed:  # the missed experiments in the score line link to their sections
-        score = score.replace(f" {key}", f" {link(key)}", 1)
+    score = scorecard(summary, wording, link)  # the missed experiments linked
     rows = "".join(row(v) for v in summary)
     head = "".join(f"<th>{html.escape(h)}</th>" for h in (
         "experiment", wording.claim, "our figure", "criterion", wording.verdict))
